@@ -1,0 +1,1 @@
+"""Parts every whynav service shares: wire records, action names, the command line."""

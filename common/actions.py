@@ -1,0 +1,126 @@
+"""Action names ("forward:4", "left:2", "pause") and the per-profile tables of magnitudes.
+
+An action is named by its kind and a 1-based index into the profile's table, so that
+records stay readable and independent of the exact distances a profile uses.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Final, Literal
+
+import msgspec
+
+ActionKind = Literal["forward", "right", "left", "pause"]
+
+#: The original's action type codes; they also fix the order in which actions are listed.
+KIND_CODES: Final[dict[str, int]] = {"forward": 0, "right": 1, "left": 2, "pause": 3}
+PAUSE: Final = "pause"
+
+
+class Action(msgspec.Struct, frozen=True, tag="action", tag_field="type"):
+    """One action: a move forward, a turn in place, or the pause (index 0)."""
+
+    kind: ActionKind
+    index: int = 0
+
+    @property
+    def name(self) -> str:
+        return PAUSE if self.kind == "pause" else f"{self.kind}:{self.index}"
+
+    @property
+    def order(self) -> tuple[int, int]:
+        return (KIND_CODES[self.kind], self.index)
+
+
+class ActionNameError(ValueError):
+    """An action name that does not parse, or names no action of the profile."""
+
+
+def parse_action(name: str) -> Action:
+    """Parse "forward:4" / "left:2" / "right:1" / "pause" (the grammar only, not the table)."""
+    if name == PAUSE:
+        return Action("pause")
+    kind, sep, index = name.partition(":")
+    if not sep or kind not in ("forward", "left", "right") or not index.isdigit():
+        raise ActionNameError(
+            f"{name!r} is not an action name; expected 'pause', 'forward:K', 'left:K' or 'right:K'"
+        )
+    return Action(kind, int(index))  # type: ignore[arg-type]
+
+
+def action_order(name: str) -> tuple[int, int]:
+    """Sort key of an action name: forward moves, right turns, left turns, then the pause."""
+    return parse_action(name).order
+
+
+@dataclass(frozen=True)
+class ActionTable:
+    """The magnitudes of one profile: forward distances (m) and turn angles (rad)."""
+
+    profile: str
+    forward: tuple[float, ...]
+    turn: tuple[float, ...]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every action of the table in listing order (moves, right turns, left turns, pause)."""
+        return (
+            tuple(f"forward:{k}" for k in range(1, len(self.forward) + 1))
+            + tuple(f"right:{k}" for k in range(1, len(self.turn) + 1))
+            + tuple(f"left:{k}" for k in range(1, len(self.turn) + 1))
+            + (PAUSE,)
+        )
+
+    @property
+    def move_set(self) -> tuple[str, ...]:
+        """The forward decision's candidates: the pause and every forward move."""
+        return (PAUSE, *(f"forward:{k}" for k in range(1, len(self.forward) + 1)))
+
+    @property
+    def turn_set(self) -> tuple[str, ...]:
+        """The turn decision's candidates: every turn, right then left."""
+        n = len(self.turn)
+        return tuple(f"right:{k}" for k in range(1, n + 1)) + tuple(
+            f"left:{k}" for k in range(1, n + 1)
+        )
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and name in _name_set(self)
+
+    def magnitude(self, name: str) -> float:
+        """Metres for a move, radians for a turn, 0 for the pause."""
+        action = self.require(name)
+        if action.kind == "pause":
+            return 0.0
+        values = self.forward if action.kind == "forward" else self.turn
+        return values[action.index - 1]
+
+    def require(self, name: str) -> Action:
+        """Parse a name and check that this table has it."""
+        action = parse_action(name)
+        if name not in self:
+            raise ActionNameError(
+                f"{name!r} is not an action of the {self.profile} profile "
+                f"(forward:1..{len(self.forward)}, left/right:1..{len(self.turn)}, pause)"
+            )
+        return action
+
+
+@cache
+def _name_set(table: ActionTable) -> frozenset[str]:
+    return frozenset(table.names)
+
+
+@cache
+def action_table(profile: str) -> ActionTable:
+    """The action table a profile names (`common/data/action_tables.toml`)."""
+    text = resources.files("common").joinpath("data/action_tables.toml").read_text("utf-8")
+    tables = tomllib.loads(text)
+    if profile not in tables:
+        raise KeyError(f"no action table {profile!r}; known: {', '.join(sorted(tables))}")
+    entry = tables[profile]
+    return ActionTable(profile, tuple(entry["forward"]), tuple(entry["turn"]))

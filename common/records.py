@@ -1,0 +1,122 @@
+"""The wire records of `interfaces.md` as msgspec Structs.
+
+Every record is tagged (field "type") and versioned (field "version") so that a reader
+can tell what it holds; new fields always get defaults so that old readers keep working.
+The JSON form of a DecisionRecord is exactly the one the interfaces page shows: the tag
+and the version are optional on input.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Final, Literal
+
+import msgspec
+
+SCHEMA_VERSION: Final = 1
+
+#: Tier names a record may carry. The original's numeric codes 1.1 ... 1.8 (and 1, 3)
+#: are accepted too and normalised by `normalize_tier`.
+TIER_NAMES: Final = ("victory", "tier3")
+ORIGINAL_TIER1_CODES: Final = ("1.1", "1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8")
+
+#: Tier-1 advisors that veto: the paper's, and the original's names for its vetoers.
+VETOERS: Final = ("AvoidWalls", "NotOpposite", "AvoidObstacles", "DontGoBack", "Situation")
+
+Question = Literal["why", "why_not", "confidence", "what_if", "all"]
+QUESTIONS: Final = ("why", "why_not", "confidence", "what_if", "all")
+
+
+class DecisionRecord(
+    msgspec.Struct, tag="decision_record", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """One SemaFORR decision: what was chosen, among what, and every Advisor's comment."""
+
+    decision: int
+    tier: str | float
+    chosen: str
+    candidates: list[str]
+    vetoes: dict[str, str] = {}
+    comments: dict[str, dict[str, float]] = {}
+    target: tuple[float, float] | None = None
+    pose: tuple[float, float, float] | None = None
+    #: The robot follows a plan with at least one waypoint (original tier-2 only).
+    plan_active: bool = False
+    run: str = ""
+    time: float | None = None
+    scan: list[float] | None = None
+    model_revision: int | None = None
+    timings: dict[str, float] = {}
+    version: int = SCHEMA_VERSION
+
+
+class ExplainRequest(
+    msgspec.Struct, tag="explain_request", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """A question about one decision (by id, `latest`, or an inline record)."""
+
+    decision: int | str | None = None
+    question: str = "all"
+    alternative: str | None = None
+    x: float | None = None
+    y: float | None = None
+    theta: float | None = None
+    target: tuple[float, float] | None = None
+    profile: str = "paper"
+    format: str = "json"
+    record: DecisionRecord | None = None
+    version: int = SCHEMA_VERSION
+
+
+class WhyNotAnswer(msgspec.Struct, frozen=True):
+    """The answer to "Why not <action>?" for one alternative."""
+
+    action: str
+    text: str
+
+
+class Answers(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """The three answers; a question that was not asked is left out."""
+
+    why: str | None = None
+    confidence: str | None = None
+    why_not: list[WhyNotAnswer] | None = None
+    what_if: str | None = None
+
+
+class Explanation(
+    msgspec.Struct, tag="explanation", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """Answers to one question (or all) about one decision, with their statistics."""
+
+    decision: int
+    question: str
+    profile: str
+    tier: str
+    text: str
+    answers: Answers
+    stats: dict[str, Any] = {}
+    elapsed_ms: float | None = None
+    version: int = SCHEMA_VERSION
+
+
+class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, omit_defaults=True):
+    """What a service answers to a request it cannot serve: a code and a message naming the field."""
+
+    error: str
+    message: str
+    field: str | None = None
+    version: int = SCHEMA_VERSION
+
+
+def normalize_tier(value: str | float) -> str | None:
+    """Canonical tier name: "victory", "tier3" or an original code "1.2" ... "1.8"; None if unknown.
+
+    The original logs VICTORY as 1 (paper era) or 1.1 (HEAD) and tier 3 as 3.
+    """
+    text = value.strip().lower() if isinstance(value, str) else repr(float(value))
+    if text in TIER_NAMES:
+        return text
+    aliases = {"1": "victory", "1.0": "victory", "1.1": "victory", "3": "tier3", "3.0": "tier3"}
+    if text in aliases:
+        return aliases[text]
+    return text if text in ORIGINAL_TIER1_CODES else None

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Create .venv with the machine's python3 and install whynav with its test tools.
+# Idempotent: re-installs only when pyproject.toml changed since the last run.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+venv="$root/.venv"
+stamp="$venv/.whynav-installed"
+want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+if [ ! -x "$venv/bin/python" ]; then
+    echo "setup: creating $venv"
+    python3 -m venv "$venv"
+fi
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] \
+    && "$venv/bin/python" -c "import common, services.why, msgspec" 2>/dev/null; then
+    echo "setup: up to date"
+    exit 0
+fi
+echo "setup: installing whynav and its test tools"
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet -e ".[test]"
+echo "$want" > "$stamp"
+echo "setup: done"

@@ -1,0 +1,1 @@
+"""The four whynav services: sim, controller, spatial_model and why."""

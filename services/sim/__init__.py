@@ -1,0 +1,1 @@
+"""The sim service (its issue fills this package)."""

@@ -1,0 +1,1 @@
+"""The spatial_model service (its issue fills this package)."""

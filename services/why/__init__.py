@@ -1,0 +1,1 @@
+"""Why: natural-language explanations of SemaFORR decisions (Korpan et al. 2017)."""

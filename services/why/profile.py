@@ -1,0 +1,189 @@
+"""An explanation profile: phrase tables, thresholds, templates and switches, read from TOML.
+
+The two shipped profiles are `paper` (the default) and `semaforr-2021`; a profile is
+data, so wording and thresholds change without touching code.
+"""
+
+from __future__ import annotations
+
+import bisect
+import tomllib
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from typing import Any, Literal
+
+from common.actions import ActionTable, action_table
+
+PROFILES = ("paper", "semaforr-2021")
+DEFAULT_PROFILE = "paper"
+
+
+@dataclass(frozen=True)
+class PhraseTable:
+    """Ascending (upper bound, phrase) pairs: a value gets the first phrase whose bound >= it."""
+
+    bounds: tuple[float, ...]
+    phrases: tuple[str, ...]
+
+    @classmethod
+    def from_pairs(cls, pairs: list[list[Any]]) -> PhraseTable:
+        bounds = tuple(float(b) for b, _ in pairs)
+        if list(bounds) != sorted(bounds):
+            raise ValueError(f"phrase table bounds are not ascending: {bounds}")
+        return cls(bounds, tuple(str(p) for _, p in pairs))
+
+    def index(self, value: float) -> int:
+        """Position of the value's interval; len(self.bounds) above the last bound (or NaN)."""
+        if value != value:  # NaN lies in no interval
+            return len(self.bounds)
+        return bisect.bisect_left(self.bounds, value)
+
+    def phrase(self, value: float) -> str:
+        i = self.index(value)
+        return self.phrases[i] if i < len(self.phrases) else ""
+
+
+@dataclass(frozen=True)
+class Rationale:
+    support: str
+    opposition: str
+    why_not: str
+    missing_in_original: bool = False
+
+
+@dataclass(frozen=True)
+class TierOneTexts:
+    why: str
+    confidence: str
+    why_not_suffix: str
+    why_with_typo: str | None = None
+
+
+@dataclass(frozen=True)
+class Switches:
+    spread: Literal["sample", "population"]
+    mention: Literal["every", "strongest"]
+    serial_comma_why: bool
+    serial_comma_why_not: bool
+    tier1_alternatives: Literal["candidates", "action_table"]
+    original_tier_codes: bool
+    plan_substitution: bool
+    only_pause: Literal["all_but_pause_vetoed", "every_move_and_turn_vetoed"]
+    mild_opposition_join_defect: bool
+    list_phrase_key_00: bool
+    tier_1_8_typo: bool
+    empty_rationale_for_unknown: bool
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Everything Why needs to word a decision one way."""
+
+    name: str
+    actions: ActionTable
+    switches: Switches
+    t_support: PhraseTable
+    mention_band: tuple[float, float]
+    agreement: PhraseTable
+    overall_support: PhraseTable
+    confidence: PhraseTable
+    support_difference: PhraseTable
+    clear_preference: float
+    templates: dict[str, str]
+    only_pause: dict[str, str]
+    tier1: dict[str, TierOneTexts]
+    veto_reasons: dict[str, str]
+    #: action name -> (base form, -ing form); may hold phrase-only keys such as forward:0.
+    phrases: dict[str, tuple[str, str]]
+    rationales: dict[str, Rationale]
+    aliases: dict[str, str]
+    _lookup: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
+
+    def base(self, action: str) -> str:
+        return self.phrases[action][0]
+
+    def ing(self, action: str) -> str:
+        return self.phrases[action][1]
+
+    def rationale(self, advisor: str) -> Rationale | None:
+        """The advisor's texts, by its own name or an alias; None if the profile has none."""
+        found = self.rationales.get(advisor)
+        if found is None and advisor in self.aliases:
+            found = self.rationales.get(self.aliases[advisor])
+        if found is not None and found.missing_in_original and (
+            self.switches.empty_rationale_for_unknown
+        ):
+            return None
+        return found
+
+    def resolve_action(self, text: str) -> str | None:
+        """An action named by its name ("left:2") or a phrase ("bear left", "bearing left")."""
+        key = " ".join(text.strip().lower().split())
+        return self._lookup.get(key)
+
+
+def _build_lookup(actions: ActionTable, phrases: dict[str, tuple[str, str]]) -> dict[str, str]:
+    lookup: dict[str, str] = {}
+    for name in actions.names:
+        lookup[name] = name
+        for form in phrases[name]:
+            lookup.setdefault(form.lower(), name)
+    return lookup
+
+
+def parse_profile(data: dict[str, Any]) -> Profile:
+    """Build a Profile from the parsed TOML, checking that every action has its phrases."""
+    actions = action_table(data["action_table"])
+    th = data["thresholds"]
+    phrases = {str(k): (str(v[0]), str(v[1])) for k, v in data["actions"].items()}
+    missing = [name for name in actions.names if name not in phrases]
+    if missing:
+        raise ValueError(f"profile {data['name']}: no phrases for {', '.join(missing)}")
+    rationales = {
+        name: Rationale(
+            support=r["support"],
+            opposition=r["opposition"],
+            why_not=r.get("why_not", r["support"]),
+            missing_in_original=bool(r.get("missing_in_original", False)),
+        )
+        for name, r in data["rationales"].items()
+    }
+    tier1 = {str(k): TierOneTexts(**v) for k, v in data["tier1"].items()}
+    low, high = th["mention_band"]
+    return Profile(
+        name=data["name"],
+        actions=actions,
+        switches=Switches(**data["switches"]),
+        t_support=PhraseTable.from_pairs(th["t_support"]),
+        mention_band=(float(low), float(high)),
+        agreement=PhraseTable.from_pairs(th["agreement"]),
+        overall_support=PhraseTable.from_pairs(th["overall_support"]),
+        confidence=PhraseTable.from_pairs(th["confidence"]),
+        support_difference=PhraseTable.from_pairs(th["support_difference"]),
+        clear_preference=float(th["clear_preference"]),
+        templates=dict(data["templates"]),
+        only_pause=dict(data["only_pause"]),
+        tier1=tier1,
+        veto_reasons=dict(data["veto_reasons"]),
+        phrases=phrases,
+        rationales=rationales,
+        aliases=dict(data["aliases"]),
+        _lookup=_build_lookup(actions, phrases),
+    )
+
+
+@cache
+def load_profile(name: str = DEFAULT_PROFILE) -> Profile:
+    """A shipped profile by name (`services/why/profiles/<name>.toml`)."""
+    if name not in PROFILES:
+        raise KeyError(name)
+    text = resources.files("services.why").joinpath(f"profiles/{name}.toml").read_text("utf-8")
+    return parse_profile(tomllib.loads(text))
+
+
+def with_switches(profile: Profile, **changes: bool | str) -> Profile:
+    """A copy of a profile with some switches changed (e.g. the original's defects on)."""
+    from dataclasses import replace
+
+    return replace(profile, switches=replace(profile.switches, **changes))  # type: ignore[arg-type]
