@@ -12,7 +12,7 @@ from typing import Any
 
 import msgspec
 
-from common.actions import PAUSE, ActionNameError, ActionTable, parse_action
+from common.actions import PAUSE, ActionNameError, ActionTable
 from common.records import VETOERS, DecisionRecord, ErrorReply, normalize_tier
 
 _json_decoder = msgspec.json.Decoder(DecisionRecord)
@@ -89,8 +89,9 @@ def _check_action(name: str, table: ActionTable, field: str) -> None:
 def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     """Check a record's meaning against an action table; return its normalised tier.
 
-    Raises RecordError naming the field for: an unknown tier or action, a chosen action
-    that is not a candidate or was vetoed, a strength that is not finite or outside
+    `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too or
+    only in `vetoes` (the interfaces page does the latter). Raises RecordError naming the
+    field for: an unknown tier or action, a chosen action that is not a candidate or was vetoed, a strength that is not finite or outside
     [0, 10], a comment on a vetoed or non-candidate action, an unknown vetoer, and a
     tier-3 record without comments (unless tier 1 left only the pause).
     """
@@ -123,10 +124,6 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     for name, vetoer in record.vetoes.items():
         field = f"vetoes.{name}"
         _check_action(name, table, field)
-        if name not in seen:
-            raise RecordError(
-                "veto_not_candidate", f"{field}: {name!r} is not a candidate", field
-            )
         if vetoer not in VETOERS:
             raise RecordError(
                 "unknown_vetoer",
@@ -179,15 +176,14 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
 
 
 def only_pause_left(record: DecisionRecord) -> bool:
-    """Tier 1 vetoed every candidate but the pause, and the pause was taken."""
-    return record.chosen == PAUSE and all(
-        name == PAUSE or name in record.vetoes for name in record.candidates
-    ) and len(record.candidates) > 1
+    """Tier 1 vetoed every action but the pause, and the pause was taken."""
+    return (
+        record.chosen == PAUSE
+        and bool(record.vetoes)
+        and all(name == PAUSE or name in record.vetoes for name in record.candidates)
+    )
 
 
-def is_action_name(name: str) -> bool:
-    try:
-        parse_action(name)
-    except ActionNameError:
-        return False
-    return True
+def offered_actions(record: DecisionRecord) -> list[str]:
+    """The decision's whole action set: the candidates tier 3 weighed and the vetoed ones."""
+    return [*record.candidates, *(name for name in record.vetoes if name not in record.candidates)]

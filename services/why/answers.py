@@ -12,7 +12,7 @@ from typing import Any
 
 from common.actions import PAUSE, parse_action
 from common.records import DecisionRecord, WhyNotAnswer
-from common.validation import RecordError, only_pause_left, validate_record
+from common.validation import RecordError, offered_actions, only_pause_left, validate_record
 from services.why.profile import Profile
 from services.why.stats import TierThreeStats, tier_three_stats
 from services.why.wording import join_list, join_list_dropping_second_to_last
@@ -305,7 +305,7 @@ def _tier_three(record: DecisionRecord, profile: Profile, hypothetical: bool) ->
 
 def _tier_one_alternatives(record: DecisionRecord, profile: Profile) -> list[str]:
     if profile.switches.tier1_alternatives == "candidates":
-        names = sorted(record.candidates, key=_order)
+        names = sorted(offered_actions(record), key=_order)
     else:
         names = list(profile.actions.names)
         if profile.switches.list_phrase_key_00 and "forward:0" in profile.phrases:
@@ -406,7 +406,7 @@ def why_not_one(
             alternative=profile.base(name), suffix=texts.why_not_suffix
         )
         return WhyNotAnswer(name, line)
-    offered = {parse_action(c).kind for c in record.candidates}
+    offered = {parse_action(c).kind for c in offered_actions(record)}
     kind = parse_action(name).kind
     turning = kind in ("left", "right")
     if turning and not offered & {"left", "right"}:

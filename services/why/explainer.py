@@ -1,0 +1,70 @@
+"""One entry point from a record (or request) to the answers a user asked for.
+
+Shared by `whynav explain` and the Why service so that both answer alike.
+"""
+
+from __future__ import annotations
+
+from common.records import Answers, DecisionRecord
+from common.validation import RecordError
+from services.why.answers import Explained, explain, why_not_one
+from services.why.profile import PROFILES, Profile, load_profile
+
+#: The questions `whynav explain` answers (what_if needs a controller: the Why service).
+OFFLINE_QUESTIONS = ("why", "why_not", "confidence", "all")
+
+
+def profile_named(name: str) -> Profile:
+    try:
+        return load_profile(name)
+    except KeyError:
+        raise RecordError(
+            "unknown_profile",
+            f"profile: {name!r} is not a profile; expected one of {', '.join(PROFILES)}",
+            "profile",
+        ) from None
+
+
+def check_question(question: str, allowed: tuple[str, ...] = OFFLINE_QUESTIONS) -> str:
+    if question not in allowed:
+        raise RecordError(
+            "unknown_question",
+            f"question: {question!r} is not a question; expected one of {', '.join(allowed)}",
+            "question",
+        )
+    return question
+
+
+def answers_for(
+    record: DecisionRecord,
+    explained: Explained,
+    profile: Profile,
+    question: str,
+    alternative: str | None,
+) -> Answers:
+    """Pick the asked answers out of a full explanation."""
+    answers = Answers()
+    if question in ("why", "all"):
+        answers.why = explained.why
+    if question in ("confidence", "all"):
+        answers.confidence = explained.confidence
+    if question in ("why_not", "all"):
+        if alternative is None:
+            answers.why_not = list(explained.why_not)
+        else:
+            answers.why_not = [why_not_one(record, explained, profile, alternative)]
+    return answers
+
+
+def answer(
+    record: DecisionRecord, profile: Profile, question: str, alternative: str | None
+) -> tuple[Explained, Answers]:
+    explained = explain(record, profile)
+    return explained, answers_for(record, explained, profile, question, alternative)
+
+
+def answer_text(answers: Answers) -> str:
+    """The answers as one text, in the order why, confidence, why-not lines."""
+    parts = [p for p in (answers.why, answers.confidence) if p]
+    parts += [line.text for line in answers.why_not or ()]
+    return " ".join(parts) if len(parts) != 1 else parts[0]
