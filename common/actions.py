@@ -7,7 +7,7 @@ records stay readable and independent of the exact distances a profile uses.
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from typing import Final, Literal
@@ -64,6 +64,11 @@ class ActionTable:
     profile: str
     forward: tuple[float, ...]
     turn: tuple[float, ...]
+    #: Every action name of the table, for fast membership tests.
+    name_set: frozenset[str] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name_set", frozenset(self.names))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -89,7 +94,7 @@ class ActionTable:
         )
 
     def __contains__(self, name: object) -> bool:
-        return isinstance(name, str) and name in _name_set(self)
+        return isinstance(name, str) and name in self.name_set
 
     def magnitude(self, name: str) -> float:
         """Metres for a move, radians for a turn, 0 for the pause."""
@@ -108,11 +113,6 @@ class ActionTable:
                 f"(forward:1..{len(self.forward)}, left/right:1..{len(self.turn)}, pause)"
             )
         return action
-
-
-@cache
-def _name_set(table: ActionTable) -> frozenset[str]:
-    return frozenset(table.names)
 
 
 @cache

@@ -100,7 +100,7 @@ class Explanation(
 
 
 class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, omit_defaults=True):
-    """What a service answers to a request it cannot serve: a code and a message naming the field."""
+    """The answer to a request that cannot be served: a code, and a message naming the field."""
 
     error: str
     message: str

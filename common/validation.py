@@ -45,12 +45,43 @@ def _field_of(error: msgspec.ValidationError) -> str | None:
     return path.lstrip(".") or None
 
 
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _mapping_culprit(obj: Any, top: str) -> str | None:
+    """msgspec writes dict keys as `[...]`; find the key whose value has the wrong type."""
+    if not isinstance(obj, dict) or not isinstance(obj.get(top), dict):
+        return None
+    for key, value in obj[top].items():
+        if top == "comments":
+            if not isinstance(value, dict):
+                return f"comments.{key}"
+            for action, strength in value.items():
+                if not _is_number(strength):
+                    return f"comments.{key}.{action}"
+        elif top == "vetoes" and not isinstance(value, str):
+            return f"vetoes.{key}"
+        elif top == "timings" and not _is_number(value):
+            return f"timings.{key}"
+    return None
+
+
+def _invalid(error: msgspec.ValidationError, obj: Any) -> RecordError:
+    field = _field_of(error)
+    if field is not None and "[...]" in field:
+        field = _mapping_culprit(obj, field.split("[", 1)[0]) or field
+    message = str(error).rsplit(" - at `$", 1)[0]
+    where = f"{field}: " if field else ""
+    return RecordError("invalid_record", f"{where}invalid decision record: {message}", field)
+
+
 def convert_record(obj: Any) -> DecisionRecord:
     """Turn decoded JSON (builtins) into a DecisionRecord, or raise RecordError."""
     try:
         return msgspec.convert(obj, DecisionRecord)
     except msgspec.ValidationError as e:
-        raise RecordError("invalid_record", f"invalid decision record: {e}", _field_of(e)) from None
+        raise _invalid(e, obj) from None
 
 
 def decode_record_json(data: bytes | str) -> DecisionRecord:
@@ -59,7 +90,7 @@ def decode_record_json(data: bytes | str) -> DecisionRecord:
     try:
         return _json_decoder.decode(data)
     except msgspec.ValidationError as e:
-        raise RecordError("invalid_record", f"invalid decision record: {e}", _field_of(e)) from None
+        raise _invalid(e, msgspec.json.decode(data)) from None
     except msgspec.DecodeError as e:
         try:
             obj = json.loads(data)
@@ -74,12 +105,14 @@ def decode_record_msgpack(data: bytes) -> DecisionRecord:
     try:
         return _msgpack_decoder.decode(data)
     except msgspec.ValidationError as e:
-        raise RecordError("invalid_record", f"invalid decision record: {e}", _field_of(e)) from None
+        raise _invalid(e, msgspec.msgpack.decode(data)) from None
     except msgspec.DecodeError as e:
         raise RecordError("malformed_msgpack", f"malformed MessagePack: {e}") from None
 
 
 def _check_action(name: str, table: ActionTable, field: str) -> None:
+    if name in table.name_set:
+        return
     try:
         table.require(name)
     except ActionNameError as e:
@@ -89,11 +122,12 @@ def _check_action(name: str, table: ActionTable, field: str) -> None:
 def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     """Check a record's meaning against an action table; return its normalised tier.
 
-    `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too or
-    only in `vetoes` (the interfaces page does the latter). Raises RecordError naming the
-    field for: an unknown tier or action, a chosen action that is not a candidate or was vetoed, a strength that is not finite or outside
-    [0, 10], a comment on a vetoed or non-candidate action, an unknown vetoer, and a
-    tier-3 record without comments (unless tier 1 left only the pause).
+    `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too
+    or only in `vetoes` (as interfaces.md does). Raises RecordError naming the field for:
+    an unknown tier or action, a chosen action that is not a candidate or was vetoed, a
+    strength that is not finite or outside [0, 10], a comment on a vetoed or non-candidate
+    action, an unknown vetoer, and a tier-3 record without comments (unless tier 1 left
+    only the pause).
     """
     tier = normalize_tier(record.tier)
     if tier is None:
@@ -133,13 +167,16 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
             )
     if record.chosen in record.vetoes:
         raise RecordError(
-            "chosen_vetoed", f"chosen: {record.chosen!r} was vetoed by "
-            f"{record.vetoes[record.chosen]}", "chosen"
+            "chosen_vetoed",
+            f"chosen: {record.chosen!r} was vetoed by {record.vetoes[record.chosen]}",
+            "chosen",
         )
     for advisor, row in record.comments.items():
         if not advisor:
             raise RecordError("invalid_record", "comments: an advisor name is empty", "comments")
         for name, strength in row.items():
+            if name in seen and 0.0 <= strength <= 10.0 and name not in record.vetoes:
+                continue  # the common case, checked without building messages
             field = f"comments.{advisor}.{name}"
             _check_action(name, table, field)
             if name in record.vetoes:
@@ -163,7 +200,8 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
         if not any(record.comments.values()):
             if not only_pause_left(record):
                 raise RecordError(
-                    "empty_comments", "comments: a tier-3 record needs advisor comments",
+                    "empty_comments",
+                    "comments: a tier-3 record needs advisor comments",
                     "comments",
                 )
         elif not any(record.chosen in row for row in record.comments.values()):

@@ -9,6 +9,6 @@ status=0
 echo "== ruff check"; "$bin/ruff" check . || status=1
 echo "== ruff format --check"; "$bin/ruff" format --check . || status=1
 echo "== mypy"; "$bin/mypy" || status=1
-echo "== pytest"; "$bin/pytest" "$@" || status=1
+echo "== pytest"; "$bin/pytest" -q "$@" || status=1
 if [ "$status" -ne 0 ]; then echo "test: FAILED"; else echo "test: all checks passed"; fi
 exit "$status"

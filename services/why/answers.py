@@ -111,9 +111,7 @@ def _rationale_texts(profile: Profile, advisor: str) -> tuple[str, str, str]:
     return ("", "", "") if r is None else (r.support, r.opposition, r.why_not)
 
 
-def _why_sentence(
-    stats: TierThreeStats, profile: Profile, action: str, hypothetical: bool
-) -> str:
+def _why_sentence(stats: TierThreeStats, profile: Profile, action: str, hypothetical: bool) -> str:
     low, high = profile.mention_band
     table = profile.t_support
     clause = profile.templates["clause"]
@@ -143,15 +141,15 @@ def _why_sentence(
     else:
         sup_text = _strongest_side(support, strongest=max, profile=profile, opposing=False)
         opp_text = _strongest_side(opposition, strongest=min, profile=profile, opposing=True)
-    t = profile.templates
+    templates = profile.templates
     prefix = "what_if" if hypothetical else "why"
     if not sup_text:
-        return t[f"{prefix}_without_support"].format(action=action)
+        return templates[f"{prefix}_without_support"].format(action=action)
     if opp_text:
-        return t[f"{prefix}_with_opposition"].format(
+        return templates[f"{prefix}_with_opposition"].format(
             opposition=opp_text, action=action, support=sup_text
         )
-    return t[prefix].format(action=action, support=sup_text)
+    return templates[prefix].format(action=action, support=sup_text)
 
 
 def _strongest_side(
@@ -271,9 +269,7 @@ def _substitute_plan(text: str, record: DecisionRecord, profile: Profile) -> str
 
 
 def _tier_three(record: DecisionRecord, profile: Profile, hypothetical: bool) -> Explained:
-    stats = tier_three_stats(
-        record.comments, record.chosen, _order, profile.switches.spread
-    )
+    stats = tier_three_stats(record.comments, record.chosen, _order, profile.switches.spread)
     why = _why_sentence(stats, profile, profile.base(record.chosen), hypothetical)
     confidence = _confidence_sentence(stats, profile)
     lines, differences, deltas = _why_not_lines(record, stats, profile)

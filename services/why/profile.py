@@ -111,8 +111,10 @@ class Profile:
         found = self.rationales.get(advisor)
         if found is None and advisor in self.aliases:
             found = self.rationales.get(self.aliases[advisor])
-        if found is not None and found.missing_in_original and (
-            self.switches.empty_rationale_for_unknown
+        if (
+            found is not None
+            and found.missing_in_original
+            and (self.switches.empty_rationale_for_unknown)
         ):
             return None
         return found

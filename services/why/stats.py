@@ -9,8 +9,8 @@ the original code does.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, Literal
 
 Spread = Literal["sample", "population"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def join_list(items: list[str], serial_comma: bool) -> str:
-    """"a", "a and b", "a, b and c" (or "a, b, and c" with the serial comma)."""
+    """ "a", "a and b", "a, b and c" (or "a, b, and c" with the serial comma)."""
     if len(items) <= 2:
         return " and ".join(items)
     last = ", and " if serial_comma else " and "

@@ -43,7 +43,10 @@ def _produced(vector: dict[str, Any], defects: bool) -> dict[str, Any]:
 def _expected(vector: dict[str, Any]) -> dict[str, Any]:
     expected = dict(vector["expected"])
     expected["why_not_all"] = [
-        {"action": x["action"] if x["action"] == "00" else action_name(x["action"]), "text": x["text"]}
+        {
+            "action": x["action"] if x["action"] == "00" else action_name(x["action"]),
+            "text": x["text"],
+        }
         for x in expected["why_not_all"]
     ]
     return expected
