@@ -21,11 +21,16 @@ KIND_CODES: Final[dict[str, int]] = {"forward": 0, "right": 1, "left": 2, "pause
 PAUSE: Final = "pause"
 
 
-class Action(msgspec.Struct, frozen=True, tag="action", tag_field="type"):
-    """One action: a move forward, a turn in place, or the pause (index 0)."""
+class Action(msgspec.Struct, frozen=True, tag="action", tag_field="type", omit_defaults=True):
+    """One action: a move forward, a turn in place, or the pause (index 0).
+
+    `magnitude` may name the distance (m) or angle (rad) outright instead of an index;
+    the simulator checks it against the profile's table.
+    """
 
     kind: ActionKind
     index: int = 0
+    magnitude: float | None = None
 
     @property
     def name(self) -> str:

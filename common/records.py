@@ -120,3 +120,55 @@ def normalize_tier(value: str | float) -> str | None:
     if text in aliases:
         return aliases[text]
     return text if text in ORIGINAL_TIER1_CODES else None
+
+
+# ----------------------------------------------------------------------------- the simulator
+
+
+class Pose(msgspec.Struct, frozen=True, array_like=True):
+    """x, y (m) and theta (rad, counter-clockwise from +x); written as [x, y, theta]."""
+
+    x: float
+    y: float
+    theta: float
+
+
+class SensorState(
+    msgspec.Struct, tag="sensor_state", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """What the robot senses after an action: its pose and one laser scan."""
+
+    pose: Pose
+    ranges: list[float]
+    angle_min: float
+    angle_increment: float
+    range_max: float
+    #: Simulated seconds since the last reset of the world.
+    time: float
+    #: Counts actions and resets, so a reader can tell states apart.
+    seq: int
+    world: str = ""
+    version: int = SCHEMA_VERSION
+
+
+class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True):
+    """The outcome of one action: how far it really went, whether a wall stopped it."""
+
+    action: str
+    moved: float
+    turned: float
+    collided: bool
+    time: float
+    state: SensorState
+    version: int = SCHEMA_VERSION
+
+
+class ResetRequest(
+    msgspec.Struct, tag="reset_request", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """Put the robot at a pose (default: the world's start), optionally in a new world."""
+
+    pose: Pose | None = None
+    #: A whole `semaforr-world/1` object, or None to keep the current world.
+    world: dict[str, Any] | None = None
+    version: int = SCHEMA_VERSION

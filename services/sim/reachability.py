@@ -1,0 +1,75 @@
+"""Where a disc robot can drive: a flood fill over a grid of cells clear of every wall.
+
+Used to prove generated floors connected and their targets reachable (world-format.md,
+rule 4: within 0.9 m of the target, on cells more than the robot's radius from walls).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+
+from services.sim.world import World
+
+REACH = 0.9
+
+
+@dataclass(frozen=True)
+class FreeSpace:
+    """The cells the robot's centre can reach from the start."""
+
+    reachable: npt.NDArray[np.bool_]
+    origin: tuple[float, float]
+    resolution: float
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        return (
+            int((y - self.origin[1]) / self.resolution),
+            int((x - self.origin[0]) / self.resolution),
+        )
+
+    def can_reach(self, x: float, y: float, within: float = REACH) -> bool:
+        """Some reachable cell centre lies within `within` m of (x, y)."""
+        r = self.resolution
+        i0, j0 = self.cell(x - within, y - within)
+        i1, j1 = self.cell(x + within, y + within)
+        i0, j0 = max(i0, 0), max(j0, 0)
+        window = self.reachable[i0 : i1 + 1, j0 : j1 + 1]
+        if not window.any():
+            return False
+        ii, jj = np.nonzero(window)
+        cx = self.origin[0] + (jj + j0 + 0.5) * r
+        cy = self.origin[1] + (ii + i0 + 0.5) * r
+        return bool((np.hypot(cx - x, cy - y) <= within).any())
+
+    @property
+    def area(self) -> float:
+        return float(self.reachable.sum()) * self.resolution**2
+
+
+def free_space(world: World, radius: float, resolution: float = 0.05) -> FreeSpace:
+    """Flood-fill the cells whose centres are more than `radius` from every wall."""
+    x0, y0, x1, y1 = world.bounds
+    nx = math.ceil((x1 - x0) / resolution)
+    ny = math.ceil((y1 - y0) / resolution)
+    blocked = np.zeros((ny, nx), dtype=bool)
+    for ax, ay, bx, by in world.walls:
+        n = max(2, math.ceil(math.hypot(bx - ax, by - ay) / (resolution / 3)) + 1)
+        t = np.linspace(0.0, 1.0, n)
+        jj = np.clip(((ax + t * (bx - ax)) - x0) / resolution, 0, nx - 1).astype(int)
+        ii = np.clip(((ay + t * (by - ay)) - y0) / resolution, 0, ny - 1).astype(int)
+        blocked[ii, jj] = True
+    # Distance from each free cell's centre to the nearest blocked cell; a wall point
+    # may lie anywhere in that cell, so subtract the half diagonal to stay conservative.
+    clearance = ndimage.distance_transform_edt(~blocked) * resolution - resolution * 0.7072
+    free = clearance > radius
+    labels, _ = ndimage.label(free)
+    space = FreeSpace(np.zeros_like(free), (x0, y0), resolution)
+    i, j = space.cell(world.start.x, world.start.y)
+    label = labels[min(max(i, 0), ny - 1), min(max(j, 0), nx - 1)]
+    reachable = labels == label if label else np.zeros_like(free)
+    return FreeSpace(reachable, (x0, y0), resolution)

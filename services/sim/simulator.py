@@ -1,0 +1,183 @@
+"""The simulator's pure core: one world, one Freight body, one laser, a seeded RNG.
+
+No Zenoh and no wall clock here: an action goes in, an ActResult comes out, and the
+same world, start, seed and actions always give the same trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from common.actions import Action, ActionTable, action_table
+from common.records import ActResult, Pose, SensorState
+from common.validation import RecordError
+from services.sim.body import Body, Motion
+from services.sim.laser import Laser, LaserSpec
+from services.sim.world import ROBOT_RADIUS, World, point_segment_distances
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Physics, sensor and noise settings. Noise is off by default."""
+
+    profile: str = "paper"
+    time_step: float = 0.05
+    max_speed: float = 1.0
+    turn_rate: float = 1.5
+    radius: float = ROBOT_RADIUS
+    #: Standard deviation of each beam's range (m).
+    range_noise: float = 0.0
+    #: Standard deviation of a move's distance, as a fraction of the distance.
+    motion_noise: float = 0.0
+    #: Standard deviation of a turn's angle (rad).
+    turn_noise: float = 0.0
+    seed: int = 0
+
+
+class Simulator:
+    def __init__(self, world: World, config: SimConfig | None = None) -> None:
+        self.config = config or SimConfig()
+        self.table: ActionTable = action_table(self.config.profile)
+        self.spec = LaserSpec()
+        self._resets = 0
+        self.seq = -1
+        self._load(world)
+        self.reset()
+
+    def _load(self, world: World) -> None:
+        self.world = world
+        self.laser = Laser(world.walls, self.spec)
+        c = self.config
+        self.body = Body(
+            world.walls, c.radius, time_step=c.time_step, max_speed=c.max_speed,
+            turn_rate=c.turn_rate,
+        )  # fmt: skip
+
+    # ------------------------------------------------------------------ commands
+
+    def reset(self, pose: Pose | None = None, world: World | None = None) -> SensorState:
+        """Place the robot (default: the world's start); a new world replaces the old one.
+
+        A pose inside a wall or outside the bounds is refused and changes nothing."""
+        target_world = world or self.world
+        pose = pose or target_world.start
+        self._check_pose(pose, target_world)
+        if world is not None:
+            self._load(world)
+        self.body.place(pose)
+        self._resets += 1
+        self.rng = np.random.default_rng([self.config.seed, self._resets])
+        self.time = 0.0
+        self.seq += 1
+        self._state = self._sense()
+        return self._state
+
+    def act(self, action: Action) -> ActResult:
+        """Execute one action; an action the profile does not have moves nothing."""
+        magnitude = self._magnitude(action)
+        motion = self._execute(action, magnitude)
+        self.time += motion.duration
+        self.seq += 1
+        self._state = self._sense()
+        return ActResult(
+            action=action.name,
+            moved=motion.moved,
+            turned=motion.turned,
+            collided=motion.collided,
+            time=self.time,
+            state=self._state,
+        )
+
+    @property
+    def state(self) -> SensorState:
+        return self._state
+
+    # ------------------------------------------------------------------ internals
+
+    def _check_pose(self, pose: Pose, world: World) -> None:
+        if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.theta)):
+            raise RecordError("bad_pose", f"pose: {pose} is not finite", "pose")
+        x0, y0, x1, y1 = world.bounds
+        if not (x0 <= pose.x <= x1 and y0 <= pose.y <= y1):
+            raise RecordError("bad_pose", f"pose: ({pose.x}, {pose.y}) is outside the world", "pose")
+        gap = float(point_segment_distances(pose.x, pose.y, world.walls).min())
+        if gap < self.config.radius:
+            raise RecordError(
+                "bad_pose",
+                f"pose: ({pose.x}, {pose.y}) is {gap:.3f} m from a wall, inside the robot's "
+                f"radius {self.config.radius} m",
+                "pose",
+            )
+
+    def _magnitude(self, action: Action) -> float:
+        table = self.table
+        if action.kind == "pause":
+            return 0.0
+        values = table.forward if action.kind == "forward" else table.turn
+        if action.magnitude is None:
+            if not 1 <= action.index <= len(values):
+                raise RecordError(
+                    "unknown_action",
+                    f"action: {action.name!r} is not an action of the {table.profile} profile "
+                    f"(index 1..{len(values)})",
+                    "action",
+                )
+            return values[action.index - 1]
+        m = action.magnitude
+        if not math.isfinite(m) or m <= 0.0:
+            raise RecordError(
+                "bad_magnitude", f"magnitude: {m!r} must be a finite number above 0", "magnitude"
+            )
+        if action.kind == "forward":
+            if m > max(values) + 1e-9:
+                raise RecordError(
+                    "bad_magnitude",
+                    f"magnitude: {m} m is beyond the longest move of the {table.profile} "
+                    f"profile ({max(values)} m)",
+                    "magnitude",
+                )
+            return m
+        if not any(abs(m - v) <= 1e-6 for v in values):
+            raise RecordError(
+                "bad_magnitude",
+                f"magnitude: {m} rad is not a turn of the {table.profile} profile "
+                f"({', '.join(str(v) for v in values)})",
+                "magnitude",
+            )
+        return m
+
+    def _execute(self, action: Action, magnitude: float) -> Motion:
+        c = self.config
+        if action.kind == "pause":
+            return Motion(0.0, 0.0, False, c.time_step)
+        if action.kind == "forward":
+            distance = magnitude
+            if c.motion_noise > 0:
+                distance = max(0.0, distance * (1.0 + self.rng.normal(0.0, c.motion_noise)))
+            return self.body.drive(distance)
+        angle = magnitude if action.kind == "left" else -magnitude
+        if c.turn_noise > 0:
+            angle += float(self.rng.normal(0.0, c.turn_noise))
+        return self.body.turn(angle)
+
+    def _sense(self) -> SensorState:
+        pose = self.body.pose
+        ranges = self.laser.scan(pose.x, pose.y, pose.theta)
+        if self.config.range_noise > 0:
+            noisy = ranges + self.rng.normal(0.0, self.config.range_noise, ranges.shape)
+            ranges = np.where(ranges >= self.spec.range_max, ranges, noisy)
+            ranges = np.clip(ranges, 0.0, self.spec.range_max)
+        return SensorState(
+            pose=pose,
+            ranges=ranges.tolist(),
+            angle_min=self.spec.angle_min,
+            angle_increment=self.spec.angle_increment,
+            range_max=self.spec.range_max,
+            time=self.time,
+            seq=self.seq,
+            world=self.world.name,
+        )
+
