@@ -1,29 +1,45 @@
-"""The `whynav` command: one subcommand per job."""
+"""The `whynav` command: one subcommand per job.
+
+Each job's module is imported only when that job runs, so that `whynav explain` does
+not pay for the simulator's numba and matplotlib imports.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Sequence
 
+#: subcommand -> (module with add_arguments and main, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "explain": ("services.why.explain_cli", "explain decision records offline (JSON lines out)"),
+    "sim": ("services.sim.service", "the Freight simulator service"),
+    "world": ("services.sim.world_cli", "generate or draw worlds"),
+    "router": ("common.router", "the Zenoh router the services join"),
+}
 
-def build_parser() -> argparse.ArgumentParser:
-    from services.why import explain_cli
 
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser; with `only`, just that subcommand's module is imported."""
     parser = argparse.ArgumentParser(
         prog="whynav", description="A SemaFORR robot navigator that explains its decisions."
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    explain = commands.add_parser(
-        "explain", help="explain decision records offline (JSON in, JSON lines out)"
-    )
-    explain_cli.add_arguments(explain)
-    explain.set_defaults(run=explain_cli.main)
+    for name, (module_name, help_text) in COMMANDS.items():
+        sub = commands.add_parser(name, help=help_text, description=help_text)
+        if only is None or only == name:
+            module = importlib.import_module(module_name)
+            module.add_arguments(sub)
+            if hasattr(module, "main"):
+                sub.set_defaults(run=module.main)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    only = argv[0] if argv and argv[0] in COMMANDS else None
+    args = build_parser(only).parse_args(argv)
     try:
         status: int = args.run(args)
     except BrokenPipeError:

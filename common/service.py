@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import FrameType
+from typing import TypeVar
 from urllib.parse import unquote
 
 import msgspec
@@ -19,6 +20,7 @@ from common.records import ErrorReply
 from common.validation import RecordError
 
 log = logging.getLogger("whynav")
+T = TypeVar("T")
 
 JSON = "application/json"
 MSGPACK = "application/msgpack"
@@ -77,7 +79,9 @@ def error_payload(error: RecordError) -> bytes:
     return _encoder.encode(error.reply())
 
 
-def serve_queries(queryable: zenoh.Queryable, handler: Handler, name: str) -> threading.Thread:
+def serve_queries(
+    queryable: zenoh.Queryable[zenoh.Handler[zenoh.Query]], handler: Handler, name: str
+) -> threading.Thread:
     """Answer every query of `queryable` on a worker thread; errors become reply_err."""
 
     def work() -> None:
@@ -134,3 +138,42 @@ def stop_event_on_signals() -> threading.Event:
     signal.signal(signal.SIGINT, handle)
     signal.signal(signal.SIGTERM, handle)
     return stop
+
+
+def decode_payload(request: Request, kind: type[T]) -> T:
+    """The request's payload as `kind`, from MessagePack or JSON (by encoding, else by sniffing)."""
+    data = request.payload or b""
+    order = (
+        ("msgpack", "json")
+        if request.is_msgpack or "json" not in request.encoding
+        else ("json", "msgpack")
+    )
+    errors: list[str] = []
+    for codec in order:
+        try:
+            if codec == "json":
+                return msgspec.json.decode(data, type=kind)
+            return msgspec.msgpack.decode(data, type=kind)
+        except msgspec.ValidationError as e:
+            raise RecordError("invalid_payload", f"payload: {e}", "payload") from None
+        except msgspec.DecodeError as e:
+            errors.append(f"{codec}: {e}")
+    raise RecordError(
+        "malformed_payload",
+        "payload: neither MessagePack nor JSON (" + "; ".join(errors) + ")",
+        "payload",
+    )
+
+
+def encode_like(request: Request, value: object) -> Reply:
+    """Reply in JSON when the request spoke JSON (or asked for it), else in MessagePack."""
+    wants_json = "json" in request.encoding or request.parameters.get("format") == "json"
+    if wants_json:
+        return Reply(_encoder.encode(value), JSON)
+    return Reply(msgspec.msgpack.encode(value), MSGPACK)
+
+
+def open_session(conf: zenoh.Config) -> zenoh.Session:
+    """zenoh.open with the logging of its Rust core kept at warnings."""
+    zenoh.init_log_from_env_or("warn")
+    return zenoh.open(conf)

@@ -37,7 +37,7 @@ class LaserSpec:
         return self.angle_min + (self.beams - 1) * self.angle_increment
 
     def relative_angles(self) -> FloatArray:
-        return self.angle_min + np.arange(self.beams) * self.angle_increment
+        return self.angle_min + np.arange(self.beams, dtype=np.float64) * self.angle_increment
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def build_grid(walls: FloatArray, cell: float = 1.0, margin: float = 1.0) -> Wal
     return WallGrid(walls, x0, y0, cell, nx, ny, starts, items)
 
 
-@numba.njit(cache=True, nogil=True)  # type: ignore[untyped-decorator]
+@numba.njit(cache=True, nogil=True)
 def _ray_segment(px: float, py: float, dx: float, dy: float, w: FloatArray, i: int) -> float:
     ax = w[i, 0]
     ay = w[i, 1]
@@ -96,11 +96,11 @@ def _ray_segment(px: float, py: float, dx: float, dy: float, w: FloatArray, i: i
     t = (qx * ey - qy * ex) / denom
     u = (qx * dy - qy * dx) / denom
     if t >= 0.0 and 0.0 <= u <= 1.0:
-        return t
+        return float(t)
     return np.inf
 
 
-@numba.njit(cache=True, nogil=True)  # type: ignore[untyped-decorator]
+@numba.njit(cache=True, nogil=True)
 def _cast(
     px: float,
     py: float,
@@ -122,8 +122,8 @@ def _cast(
         best = range_max
         gx = (px - x0) / cell
         gy = (py - y0) / cell
-        cx = int(math.floor(gx))
-        cy = int(math.floor(gy))
+        cx = math.floor(gx)
+        cy = math.floor(gy)
         step_x = 1 if dx > 0 else -1
         step_y = 1 if dy > 0 else -1
         if dx != 0.0:
@@ -147,7 +147,7 @@ def _cast(
                     if t < best:
                         best = t
             elif (cx < 0 and step_x < 0) or (cx >= nx and step_x > 0):
-                break
+                break  # left the grid for good: nothing further out
             elif (cy < 0 and step_y < 0) or (cy >= ny and step_y > 0):
                 break
             exit_t = min(next_x, next_y)

@@ -8,10 +8,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.collections import LineCollection
+from matplotlib.patches import Circle
 
-from services.sim.world import World  # noqa: E402
+from services.sim.world import World
 
 
 def plot_world(world: World, out: str | Path, target_set: str | None = None) -> Path:
@@ -26,11 +27,13 @@ def plot_world(world: World, out: str | Path, target_set: str | None = None) -> 
         points = world.targets(name)
         if points:
             xs, ys = zip(*points, strict=True)
-            ax.scatter(xs, ys, marker="*", s=60, color="tab:red", zorder=3, label=f"targets ({name})")
+            ax.scatter(
+                xs, ys, marker="*", s=60, color="tab:red", zorder=3, label=f"targets ({name})"
+            )
             for i, (x, y) in enumerate(points, start=1):
                 ax.annotate(str(i), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=6)
     s = world.start
-    ax.add_patch(plt.Circle((s.x, s.y), 0.2794, color="tab:blue", zorder=4))
+    ax.add_patch(Circle((s.x, s.y), 0.2794, color="tab:blue", zorder=4))
     ax.arrow(s.x, s.y, 1.2 * math.cos(s.theta), 1.2 * math.sin(s.theta), width=0.08,
              color="tab:blue", zorder=4, label="start")  # fmt: skip
     ax.set_xlim(x0, x1)

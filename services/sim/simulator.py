@@ -102,7 +102,9 @@ class Simulator:
             raise RecordError("bad_pose", f"pose: {pose} is not finite", "pose")
         x0, y0, x1, y1 = world.bounds
         if not (x0 <= pose.x <= x1 and y0 <= pose.y <= y1):
-            raise RecordError("bad_pose", f"pose: ({pose.x}, {pose.y}) is outside the world", "pose")
+            raise RecordError(
+                "bad_pose", f"pose: ({pose.x}, {pose.y}) is outside the world", "pose"
+            )
         gap = float(point_segment_distances(pose.x, pose.y, world.walls).min())
         if gap < self.config.radius:
             raise RecordError(
@@ -180,4 +182,3 @@ class Simulator:
             seq=self.seq,
             world=self.world.name,
         )
-

@@ -85,7 +85,10 @@ class World:
 def encode_world_file(data: WorldFile) -> bytes:
     head = {k: getattr(data, k) for k in ("format", "name", "source", "units", "bounds")}
     lines = ["{"]
-    lines += [f" {msgspec.json.encode(k).decode()}: {msgspec.json.encode(v).decode()}," for k, v in head.items()]
+    lines += [
+        f" {msgspec.json.encode(k).decode()}: {msgspec.json.encode(v).decode()},"
+        for k, v in head.items()
+    ]
     walls = ",\n".join(f"  {msgspec.json.encode(list(w)).decode()}" for w in data.walls)
     lines.append(f' "walls": [\n{walls}\n ],')
     lines.append(f' "start": {msgspec.json.encode(data.start).decode()},')

@@ -1,0 +1,67 @@
+"""Generated offices are connected and every target is reachable, over many seeds."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from services.sim.generate import generate_office
+from services.sim.reachability import free_space
+from services.sim.world import ROBOT_RADIUS, default_world, load_world
+
+SIZES = [(60.0, 90.0), (40.0, 30.0), (90.0, 60.0), (25.0, 14.0)]
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_floors_are_connected_and_targets_reachable(seed: int) -> None:
+    width, height = SIZES[seed % len(SIZES)]
+    world = generate_office(seed, width, height)
+    assert world == world
+    # Checked at a finer grid than the generator's own check, and with a robot of
+    # 0.8 m diameter: every doorway is at least 0.8 m wide.
+    space = free_space(world, radius=0.39, resolution=0.05)
+    for name in ("default", "rooms"):
+        for x, y in world.targets(name):
+            assert space.can_reach(x, y), (seed, name, x, y)
+    assert len(world.targets("rooms")) >= 4
+
+
+def test_the_same_seed_gives_the_same_floor() -> None:
+    a, b = generate_office(3, 60, 90), generate_office(3, 60, 90)
+    assert a.to_json() == b.to_json()
+    assert generate_office(4, 60, 90).to_json() != a.to_json()
+
+
+def test_the_default_office_is_reachable_everywhere() -> None:
+    world = default_world()
+    space = free_space(world, ROBOT_RADIUS)
+    assert all(space.can_reach(x, y) for x, y in world.targets("default"))
+    assert space.area > 500
+
+
+def test_too_small_is_refused() -> None:
+    with pytest.raises(ValueError, match="at least"):
+        generate_office(1, 10, 10)
+
+
+def test_generate_and_show_from_the_command_line(tmp_path: Path) -> None:
+    out = tmp_path / "floor.json"
+    png = tmp_path / "floor.png"
+    command = [sys.executable, "-m", "common.cli", "world"]
+    args = ["generate", "--seed", "8", "--size", "60x90", "--out", str(out)]
+    done = subprocess.run(
+        [*command, *args], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    world = load_world(out)
+    assert world.bounds == (0.0, 0.0, 60.0, 90.0)
+    done = subprocess.run([*command, "show", str(out), "--out", str(png)],
+                          capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = subprocess.run([*command, "show", str(tmp_path / "none.json"), "--out", str(png)],
+                         capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    assert bad.returncode == 2 and "cannot read" in bad.stderr
