@@ -199,6 +199,9 @@ def load_world(path: str | Path) -> World:
 
 
 def shipped_world_path(name: str) -> Path | None:
+    """The file of a world shipped with whynav, by bare name (no paths)."""
+    if not name.replace("-", "").replace("_", "").isalnum():
+        return None
     candidate = resources.files("services.sim").joinpath(f"worlds/{name}.json")
     path = Path(str(candidate))
     return path if path.is_file() else None

@@ -1,0 +1,132 @@
+"""Benchmark: the simulator on hunter-10 (4,881 walls): one 660-beam scan, and one 1.6 m
+move with its scan, for each way of casting the laser that was considered.
+
+Goal: scan median <= 2 ms, move-and-scan median <= 4 ms. Prints median and p99 and
+writes JSON. Run: `.venv/bin/python bench/sim.py [--world FILE]`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import pymunk
+
+from common.actions import Action
+from common.records import Pose
+from services.sim.laser import Laser, LaserSpec, brute_force_scan
+from services.sim.reachability import free_space
+from services.sim.simulator import Simulator
+from services.sim.world import ROBOT_RADIUS, World, load_world
+
+HUNTER = Path(__file__).resolve().parents[1].parent / "shared" / "worlds" / "hunter-10.json"
+
+
+def poses(world: World, count: int, seed: int) -> list[Pose]:
+    """Random poses the robot can reach, with random headings."""
+    space = free_space(world, ROBOT_RADIUS, resolution=0.1)
+    ii, jj = np.nonzero(space.reachable)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(ii), size=count)
+    x = space.origin[0] + (jj[pick] + 0.5) * space.resolution
+    y = space.origin[1] + (ii[pick] + 0.5) * space.resolution
+    theta = rng.uniform(-math.pi, math.pi, size=count)
+    return [Pose(float(a), float(b), float(c)) for a, b, c in zip(x, y, theta, strict=True)]
+
+
+def pymunk_scanner(world: World) -> Callable[[float, float, float], list[float]]:
+    """The alternative: one pymunk segment query per beam against the walls."""
+    space = pymunk.Space()
+    space.add(
+        *(pymunk.Segment(space.static_body, (a, b), (c, d), 0.0) for a, b, c, d in world.walls)
+    )
+    spec = LaserSpec()
+    relative = spec.relative_angles()
+    everything = pymunk.ShapeFilter()
+
+    def scan(x: float, y: float, theta: float) -> list[float]:
+        out = []
+        for angle in relative + theta:
+            end = (x + spec.range_max * math.cos(angle), y + spec.range_max * math.sin(angle))
+            hit = space.segment_query_first((x, y), end, 0.0, everything)
+            out.append(spec.range_max if hit is None else hit.alpha * spec.range_max)
+        return out
+
+    return scan
+
+
+def timed(calls: list[Callable[[], object]]) -> dict[str, float]:
+    samples = []
+    for call in calls:
+        start = time.perf_counter_ns()
+        call()
+        samples.append((time.perf_counter_ns() - start) / 1e6)
+    ordered = sorted(samples)
+    return {
+        "median_ms": statistics.median(samples),
+        "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
+        "samples": len(samples),
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default=str(HUNTER))
+    parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument("--out", default="bench/results/sim.json")
+    args = parser.parse_args()
+    world = load_world(args.world)
+    print(f"{world.name}: {len(world.walls)} walls; sampling {args.samples} reachable poses ...")
+    sample = poses(world, args.samples, seed=1)
+    laser = Laser(world.walls)
+    laser.scan(world.start.x, world.start.y, 0.0)  # compile (or load the cached kernel)
+    results: dict[str, object] = {
+        "benchmark": "sim", "world": world.name, "walls": len(world.walls),
+        "python": platform.python_version(), "cpus": os.cpu_count(),
+    }  # fmt: skip
+    results["scan_numba_grid"] = timed([partial(laser.scan, p.x, p.y, p.theta) for p in sample])
+    few = sample[: max(20, args.samples // 100)]
+    pymunk_scan = pymunk_scanner(world)
+    results["scan_pymunk_queries"] = timed([partial(pymunk_scan, p.x, p.y, p.theta) for p in few])
+    results["scan_numpy_brute_force"] = timed(
+        [partial(brute_force_scan, world.walls, p.x, p.y, p.theta) for p in few[:20]]
+    )
+    sim = Simulator(world)
+
+    def move(p: Pose) -> None:
+        sim.body.place(p)
+        sim.act(Action("forward", 4))  # 1.6 m in the paper profile, with its scan
+
+    results["move_1_6m_and_scan"] = timed([partial(move, p) for p in sample])
+    for name in ("scan_numba_grid", "scan_pymunk_queries", "scan_numpy_brute_force",
+                 "move_1_6m_and_scan"):  # fmt: skip
+        r = results[name]
+        assert isinstance(r, dict)
+        print(f"{name:24s} median {r['median_ms']:8.3f} ms   p99 {r['p99_ms']:8.3f} ms   "
+              f"({r['samples']} samples)")  # fmt: skip
+    grid = results["scan_numba_grid"]
+    assert isinstance(grid, dict)
+    for name in ("scan_pymunk_queries", "scan_numpy_brute_force"):
+        other = results[name]
+        assert isinstance(other, dict)
+        print(f"  numba grid is {other['median_ms'] / grid['median_ms']:.0f}x faster than {name}")
+    print("goals: scan median <= 2 ms, move-and-scan median <= 4 ms")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
