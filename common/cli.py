@@ -15,6 +15,7 @@ from collections.abc import Sequence
 COMMANDS: dict[str, tuple[str, str]] = {
     "explain": ("services.why.explain_cli", "explain decision records offline (JSON lines out)"),
     "sim": ("services.sim.service", "the Freight simulator service"),
+    "controller": ("services.controller.service", "the SemaFORR controller service"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
     "router": ("common.router", "the Zenoh router the services join"),
 }

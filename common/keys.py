@@ -38,5 +38,25 @@ class Keys:
     def sim_reset(self) -> str:
         return f"{self.prefix}/sim/reset"
 
+    @property
+    def sim_scan(self) -> str:
+        return f"{self.prefix}/sim/scan"
+
+    @property
+    def controller_decision(self) -> str:
+        return f"{self.prefix}/controller/decision"
+
+    @property
+    def controller_decisions(self) -> str:
+        return f"{self.prefix}/controller/decisions"
+
+    @property
+    def controller_task(self) -> str:
+        return f"{self.prefix}/controller/task"
+
+    @property
+    def controller_evaluate(self) -> str:
+        return f"{self.prefix}/controller/evaluate"
+
     def alive(self, service: str) -> str:
         return f"{self.prefix}/alive/{service}"

@@ -41,11 +41,37 @@ class DecisionRecord(
     pose: tuple[float, float, float] | None = None
     #: The robot follows a plan with at least one waypoint (original tier-2 only).
     plan_active: bool = False
+    #: 0-based index of the target this decision worked toward.
+    task: int | None = None
+    #: "move" or "turn": which half of the alternation tier 3 chose from.
+    mode: str | None = None
+    #: The largest forward move AVOIDWALLS allowed (0 = none).
+    max_forward: int | None = None
     run: str = ""
     time: float | None = None
     scan: list[float] | None = None
     model_revision: int | None = None
     timings: dict[str, float] = {}
+    version: int = SCHEMA_VERSION
+
+
+TaskEventKind = Literal["started", "reached", "abandoned", "mission_done"]
+
+
+class TaskEvent(
+    msgspec.Struct, tag="task_event", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """A target's life: started, reached, abandoned (out of decisions), or the mission done."""
+
+    kind: TaskEventKind
+    task: int
+    target: tuple[float, float] | None = None
+    #: Decisions spent on this target so far.
+    decisions: int = 0
+    #: The id of the last decision made (0 before any).
+    decision: int = 0
+    time: float = 0.0
+    run: str = ""
     version: int = SCHEMA_VERSION
 
 

@@ -48,7 +48,7 @@ class Reply:
     encoding: str = MSGPACK
 
 
-Handler = Callable[[Request], Reply]
+Handler = Callable[[Request], "Reply | list[Reply]"]
 
 
 def parse_parameters(text: str) -> dict[str, str]:
@@ -82,7 +82,8 @@ def error_payload(error: RecordError) -> bytes:
 def serve_queries(
     queryable: zenoh.Queryable[zenoh.Handler[zenoh.Query]], handler: Handler, name: str
 ) -> threading.Thread:
-    """Answer every query of `queryable` on a worker thread; errors become reply_err."""
+    """Answer every query of `queryable` on a worker thread; errors become reply_err.
+    A handler may return several replies (a range of records)."""
 
     def work() -> None:
         while True:
@@ -98,8 +99,9 @@ def serve_queries(
                         f"payload: {len(request.payload)} bytes; the limit is {MAX_PAYLOAD}",
                         "payload",
                     )
-                reply = handler(request)
-                query.reply(query.key_expr, reply.payload, encoding=reply.encoding)
+                answer = handler(request)
+                for reply in answer if isinstance(answer, list) else [answer]:
+                    query.reply(query.key_expr, reply.payload, encoding=reply.encoding)
             except RecordError as e:
                 query.reply_err(error_payload(e), encoding=JSON)
             except Exception as e:  # a bug must not leave the querier hanging

@@ -141,6 +141,23 @@ class SimService:
             self.publish(state)
         return encode_like(request, state)
 
+    def current(self, request: Request) -> Reply:
+        """The state now (the same as the last one published on sim/state)."""
+        with self.lock:
+            return encode_like(request, self.sim.state)
+
+    def scan(self, request: Request) -> Reply:
+        """A scan from a hypothetical pose (?x=;y=;theta= or a Pose payload); nothing moves."""
+        if request.payload:
+            pose = decode_payload(request, Pose)
+        else:
+            x, y, theta = (_float_parameter(request, k) for k in ("x", "y", "theta"))
+            if x is None or y is None:
+                raise RecordError("bad_pose", "pose: give x and y (and theta)", "pose")
+            pose = Pose(x, y, theta or 0.0)
+        with self.lock:
+            return encode_like(request, self.sim.scan_at(pose))
+
     def world(self, request: Request) -> Reply:
         with self.lock:
             return Reply(self.sim.world.to_json(), JSON)
@@ -172,16 +189,15 @@ def main(args: argparse.Namespace) -> int:
             publish=lambda state: publisher.put(encoder.encode(state)),
             realtime=args.realtime,
         )
-        queryables = [
-            session.declare_queryable(keys.sim_act),
-            session.declare_queryable(keys.sim_reset),
-            session.declare_queryable(keys.sim_world),
-        ]
-        for queryable, handler, name in zip(
-            queryables, (service.act, service.reset, service.world), ("act", "reset", "world"),
-            strict=True,
-        ):  # fmt: skip
-            serve_queries(queryable, handler, f"sim-{name}")
+        routes = {
+            keys.sim_act: service.act,
+            keys.sim_reset: service.reset,
+            keys.sim_world: service.world,
+            keys.sim_state: service.current,
+            keys.sim_scan: service.scan,
+        }
+        for key, handler in routes.items():
+            serve_queries(session.declare_queryable(key), handler, f"sim:{key}")
         token = session.liveliness().declare_token(keys.alive("sim"))
         service.publish(service.sim.state)
         log.info("serving %s on %s (world %s)", keys.prefix, args.router, world.name)

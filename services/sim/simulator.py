@@ -95,6 +95,12 @@ class Simulator:
     def state(self) -> SensorState:
         return self._state
 
+    def scan_at(self, pose: Pose) -> SensorState:
+        """What the robot would sense at `pose` (noise-free), without moving it."""
+        self._check_pose(pose, self.world)
+        ranges = self.laser.scan(pose.x, pose.y, pose.theta)
+        return self._state_of(pose, ranges)
+
     # ------------------------------------------------------------------ internals
 
     def _check_pose(self, pose: Pose, world: World) -> None:
@@ -172,6 +178,9 @@ class Simulator:
             noisy = ranges + self.rng.normal(0.0, self.config.range_noise, ranges.shape)
             ranges = np.where(ranges >= self.spec.range_max, ranges, noisy)
             ranges = np.clip(ranges, 0.0, self.spec.range_max)
+        return self._state_of(pose, ranges)
+
+    def _state_of(self, pose: Pose, ranges: np.ndarray) -> SensorState:
         return SensorState(
             pose=pose,
             ranges=ranges.tolist(),

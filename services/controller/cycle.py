@@ -1,0 +1,148 @@
+"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote (§2.4, §3, §4).
+
+Pure: a scan, a target and the cycle's own memory in; one decision out. Randomness only
+from the seeded generator it was handed (ties between totals).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from common.actions import PAUSE, parse_action
+from services.controller.advisors.base import Advisor
+from services.controller.advisors.commonsense import COMMONSENSE
+from services.controller.perception import Scan
+from services.controller.profile import ControllerProfile
+from services.controller.situation import Mode, Situation, expected_positions
+from services.controller.tier1 import Geometry, avoid_walls, not_opposite, victory
+
+TIE_TOLERANCE = 1e-9
+
+
+class TierTwo(Protocol):
+    """The place for a later planner (SemaFORR's tier 2): it turns the target into the next
+    waypoint, which tier 1 and tier 3 then pursue. Not part of the paper; none is built."""
+
+    def waypoint(
+        self, scan: Scan, target: tuple[float, float], model: Any
+    ) -> tuple[float, float]: ...
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One decision, with everything its record needs."""
+
+    action: str
+    tier: str  # "victory" or "tier3"
+    mode: Mode
+    goal: tuple[float, float]
+    candidates: tuple[str, ...]
+    vetoes: dict[str, str]
+    comments: dict[str, dict[str, float]]
+    kmax: int
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def normalise(values: np.ndarray) -> np.ndarray:
+    """Rescale to [0, 10]: the best gets 10, the worst 0; all equal (or one) gets 0."""
+    low, high = float(values.min()), float(values.max())
+    if len(values) < 2 or high == low or not np.isfinite(high - low):
+        return np.zeros_like(values)
+    return 10.0 * (values - low) / (high - low)
+
+
+class DecisionCycle:
+    """Tier 1 and tier 3 with the memory they keep for the current target."""
+
+    def __init__(
+        self,
+        profile: ControllerProfile,
+        seed: int = 0,
+        advisors: Sequence[Advisor] | None = None,
+        tier_two: TierTwo | None = None,
+    ) -> None:
+        self.profile = profile
+        self.geometry = Geometry.of(profile)
+        self.rng = np.random.default_rng(seed)
+        self.advisors: list[Advisor] = list(
+            advisors if advisors is not None
+            else [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
+        )  # fmt: skip
+        self.tier_two = tier_two
+        self.new_target()
+
+    def new_target(self) -> None:
+        """A task begins: turn first, forget this trip's decisions and places."""
+        self.rotate_mode = True
+        self.history: list[str] = []
+        self._visited: list[tuple[float, float]] = []
+        self._last_pose: tuple[float, float, float] | None = None
+
+    @property
+    def visited(self) -> np.ndarray:
+        return np.asarray(self._visited, dtype=np.float64).reshape(-1, 2)
+
+    def _remember(self, scan: Scan) -> None:
+        pose = (scan.x, scan.y, scan.theta)
+        memory = self.profile.explorer_memory
+        if memory == "decision" or (memory == "pose_change" and pose != self._last_pose):
+            self._visited.append((scan.x, scan.y))
+        elif memory == "unique":
+            place = (round(scan.x, 2), round(scan.y, 2))
+            if place not in self._visited:
+                self._visited.append(place)
+        self._last_pose = pose
+
+    def decide(self, scan: Scan, target: tuple[float, float], model: Any = None) -> Decision:
+        """Choose the next action toward `target` and remember it."""
+        start = time.perf_counter()
+        goal = self.tier_two.waypoint(scan, target, model) if self.tier_two else target
+        self._remember(scan)
+        kmax = self.geometry.kmax(scan)
+        mode: Mode = "turn" if self.rotate_mode else "move"
+        mandate = victory(scan, goal, self.geometry, kmax)
+        timings: dict[str, float] = {}
+        if mandate is not None:
+            decision = Decision(mandate, "victory", mode, goal, (), {}, {}, kmax, timings)
+        else:
+            decision = self._vote(scan, goal, mode, kmax, model, timings)
+        timings["decide_ms"] = (time.perf_counter() - start) * 1e3
+        self.history.append(decision.action)
+        self.rotate_mode = parse_action(decision.action).kind in ("forward", "pause")
+        return decision
+
+    def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,
+              model: Any, timings: dict[str, float]) -> Decision:  # fmt: skip
+        table = self.profile.actions
+        mode_set = table.turn_set if mode == "turn" else table.move_set
+        vetoes = avoid_walls(kmax, mode_set) | not_opposite(self.history, mode_set)
+        candidates = tuple(a for a in mode_set if a not in vetoes)
+        if candidates == (PAUSE,) or not candidates:
+            return Decision(PAUSE, "tier3", mode, goal, (PAUSE,), vetoes, {}, kmax, timings)
+        px, py, turns = expected_positions(scan, candidates, table)
+        situation = Situation(scan, goal, mode, candidates, px, py, turns, self.visited, model)
+        comments: dict[str, dict[str, float]] = {}
+        total = np.zeros(len(candidates))
+        for advisor in self.advisors:
+            if advisor.turns_only and mode != "turn":
+                continue
+            began = time.perf_counter()
+            raw = advisor.values(situation)
+            timings[advisor.name] = (time.perf_counter() - began) * 1e3
+            if raw is None:
+                continue
+            strengths = normalise(np.asarray(raw, dtype=np.float64))
+            total += strengths
+            comments[advisor.name] = dict(zip(candidates, strengths.tolist(), strict=True))
+        if comments:
+            best = np.flatnonzero(total >= total.max() - TIE_TOLERANCE)
+        else:
+            best = np.arange(len(candidates))
+        choice = int(best[0] if len(best) == 1 else self.rng.choice(best))
+        return Decision(candidates[choice], "tier3", mode, goal, candidates, vetoes, comments,
+                        kmax, timings)  # fmt: skip

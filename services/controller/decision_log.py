@@ -1,0 +1,162 @@
+"""The run's decision log: an MCAP file (the robotics log format of rosbag2 and Foxglove)
+with a channel per record kind, MessagePack messages described by a JSON schema.
+
+Crash safety: the file always ends in a valid DataEnd + Footer + magic. Each new message
+is written in one positional write over the old tail, message first and a fresh tail
+after it, so a controller killed with SIGKILL leaves a complete MCAP file holding every
+message it had written, which the standard `mcap` readers open as they are.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import mcap.records as mr
+import msgspec
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+
+from common.records import DecisionRecord, TaskEvent
+
+MAGIC = b"\x89MCAP0\r\n"
+PROFILE = "whynav"
+CHANNELS = {"decision": (1, DecisionRecord), "task": (2, TaskEvent)}
+#: Bytes before a message's payload in its MCAP record: opcode, length, channel,
+#: sequence, log time, publish time.
+_MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8
+
+
+def _record(record: mr.McapRecord) -> bytes:
+    builder = RecordBuilder()
+    record.write(builder)
+    return bytes(builder.end())
+
+
+_TAIL = (
+    _record(mr.DataEnd(data_section_crc=0))
+    + _record(mr.Footer(summary_start=0, summary_offset_start=0, summary_crc=0))
+    + MAGIC
+)
+
+
+def _preamble() -> bytes:
+    out = MAGIC + _record(mr.Header(profile=PROFILE, library="whynav decision_log"))
+    for topic, (ident, kind) in CHANNELS.items():
+        schema = json.dumps(msgspec.json.schema(kind)).encode()
+        out += _record(mr.Schema(id=ident, name=kind.__name__, encoding="jsonschema", data=schema))
+        out += _record(mr.Channel(id=ident, schema_id=ident, topic=topic,
+                                  message_encoding="msgpack", metadata={}))  # fmt: skip
+    return out
+
+
+class DecisionLog:
+    """Append-only, crash-safe; indexes decisions by id so any can be served again."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        #: decision id -> (offset of its payload, payload length)
+        self.index: dict[int, tuple[int, int]] = {}
+        self.tasks: list[TaskEvent] = []
+        self._sequence = 0
+        if self.path.exists() and self.path.stat().st_size > 0:
+            self._reopen()
+        else:
+            self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_TRUNC, 0o644)
+            head = _preamble()
+            os.pwrite(self._fd, head + _TAIL, 0)
+            self._end = len(head)
+
+    def _reopen(self) -> None:
+        """Carry on an existing log: index what it holds and write after its last message."""
+        for _, record, offset, length in scan_log(self.path):
+            self._sequence += 1
+            if isinstance(record, DecisionRecord):
+                self.index[record.decision] = (offset, length)
+            else:
+                self.tasks.append(record)
+        size = self.path.stat().st_size
+        self._fd = os.open(self.path, os.O_RDWR)
+        tail = os.pread(self._fd, len(_TAIL), size - len(_TAIL))
+        if tail != _TAIL:
+            raise ValueError(f"{self.path} was not written by whynav's decision log")
+        self._end = size - len(_TAIL)
+
+    @property
+    def last_decision(self) -> int:
+        return max(self.index, default=0)
+
+    def _append(self, topic: str, payload: bytes) -> int:
+        channel = CHANNELS[topic][0]
+        now = time.time_ns()
+        self._sequence += 1
+        message = _record(mr.Message(channel_id=channel, sequence=self._sequence, log_time=now,
+                                     publish_time=now, data=payload))  # fmt: skip
+        os.pwrite(self._fd, message + _TAIL, self._end)
+        offset = self._end + _MESSAGE_HEAD
+        self._end += len(message)
+        return offset
+
+    def append_decision(self, record: DecisionRecord) -> bytes:
+        """Write the record (before it is published); returns its MessagePack form."""
+        payload = msgspec.msgpack.encode(record)
+        offset = self._append("decision", payload)
+        self.index[record.decision] = (offset, len(payload))
+        return payload
+
+    def append_task(self, event: TaskEvent) -> bytes:
+        payload = msgspec.msgpack.encode(event)
+        self._append("task", payload)
+        self.tasks.append(event)
+        return payload
+
+    def read_payload(self, decision: int) -> bytes | None:
+        """A stored decision's MessagePack bytes, or None if there is no such decision."""
+        where = self.index.get(decision)
+        if where is None:
+            return None
+        offset, length = where
+        return os.pread(self._fd, length, offset)
+
+    def close(self) -> None:
+        os.close(self._fd)
+
+
+def scan_log(path: str | Path) -> Iterator[tuple[str, DecisionRecord | TaskEvent, int, int]]:
+    """Every message of a decision log, walking its records in file order:
+    (topic, record, payload offset, payload length)."""
+    topics = {ident: topic for topic, (ident, _) in CHANNELS.items()}
+    decoders = {t: msgspec.msgpack.Decoder(k) for t, (_, k) in CHANNELS.items()}
+    with open(path, "rb") as stream:
+        if stream.read(len(MAGIC)) != MAGIC:
+            raise ValueError(f"{path} is not an MCAP file")
+        position = len(MAGIC)
+        while True:
+            head = stream.read(9)
+            if len(head) < 9:
+                return
+            opcode = head[0]
+            length = int.from_bytes(head[1:], "little")
+            if opcode == Opcode.FOOTER:
+                return
+            if opcode == Opcode.MESSAGE:
+                content = stream.read(length)
+                channel = int.from_bytes(content[:2], "little")
+                payload = content[_MESSAGE_HEAD - 9 :]
+                topic = topics.get(channel)
+                if topic is not None:
+                    offset = position + _MESSAGE_HEAD
+                    yield topic, decoders[topic].decode(payload), offset, len(payload)
+            else:
+                stream.seek(length, os.SEEK_CUR)
+            position += 9 + length
+
+
+def read_log(path: str | Path) -> Iterator[DecisionRecord | TaskEvent]:
+    """The records of a decision log, in the order they were written."""
+    for _, record, _, _ in scan_log(path):
+        yield record

@@ -1,0 +1,114 @@
+"""The controller's tasks: targets in order, reached within 1 m, abandoned past the
+decision limit, and a DecisionRecord for every decision (§2.4, §6.1)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from common.records import DecisionRecord, SensorState, TaskEvent
+from services.controller.cycle import DecisionCycle
+from services.controller.perception import Scan
+
+
+@dataclass
+class Step:
+    """What one sensed state leads to: events, and the next action with its record."""
+
+    events: list[TaskEvent] = field(default_factory=list)
+    action: str | None = None
+    record: DecisionRecord | None = None
+
+    @property
+    def done(self) -> bool:
+        return self.action is None
+
+
+class Mission:
+    """Walks the target list; pure apart from the cycle's seeded generator."""
+
+    def __init__(
+        self,
+        targets: Sequence[tuple[float, float]],
+        cycle: DecisionCycle,
+        *,
+        run: str = "",
+        model: Callable[[], tuple[Any, int | None]] | None = None,
+        first_decision: int = 1,
+    ) -> None:
+        self.targets = [(float(x), float(y)) for x, y in targets]
+        self.cycle = cycle
+        self.run = run
+        self.model = model or (lambda: (None, None))
+        self.task = 0
+        self.task_decisions = 0
+        self.next_decision = first_decision
+        self.started = False
+        self.outcomes: list[str] = []
+
+    @property
+    def target(self) -> tuple[float, float] | None:
+        return self.targets[self.task] if self.task < len(self.targets) else None
+
+    def _event(self, kind: str, state: SensorState) -> TaskEvent:
+        return TaskEvent(
+            kind=kind,  # type: ignore[arg-type]
+            task=self.task, target=self.target, decisions=self.task_decisions,
+            decision=self.next_decision - 1, time=state.time, run=self.run,
+        )  # fmt: skip
+
+    def _next_task(self, step: Step, state: SensorState, outcome: str) -> None:
+        step.events.append(self._event(outcome, state))
+        self.outcomes.append(outcome)
+        self.task += 1
+        self.task_decisions = 0
+        self.cycle.new_target()
+        if self.target is not None:
+            step.events.append(self._event("started", state))
+
+    def step(self, state: SensorState) -> Step:
+        """Given the state after the last action, decide the next one (or finish)."""
+        step = Step()
+        if not self.started and self.target is not None:
+            self.started = True
+            step.events.append(self._event("started", state))
+        limit = self.cycle.profile.decision_limit
+        radius = self.cycle.profile.target_radius
+        while self.target is not None:
+            tx, ty = self.target
+            if math.hypot(state.pose.x - tx, state.pose.y - ty) < radius:
+                self._next_task(step, state, "reached")
+            elif self.task_decisions >= limit:
+                self._next_task(step, state, "abandoned")
+            else:
+                break
+        if self.target is None:
+            step.events.append(self._event("mission_done", state))
+            return step
+        scan = Scan.from_state(state)
+        model, revision = self.model()
+        decision = self.cycle.decide(scan, self.target, model)
+        self.task_decisions += 1
+        step.action = decision.action
+        step.record = DecisionRecord(
+            decision=self.next_decision,
+            tier=decision.tier,
+            chosen=decision.action,
+            candidates=list(decision.candidates) or [decision.action],
+            vetoes=decision.vetoes,
+            comments=decision.comments,
+            target=self.target,
+            pose=(state.pose.x, state.pose.y, state.pose.theta),
+            task=self.task,
+            mode=decision.mode,
+            max_forward=decision.kmax,
+            run=self.run,
+            time=state.time,
+            scan=state.ranges,
+            model_revision=revision,
+            timings=decision.timings,
+        )
+        self.next_decision += 1
+        return step

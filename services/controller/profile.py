@@ -1,0 +1,94 @@
+"""Controller profiles: action set and every parameter the paper leaves open, as data."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, replace
+from functools import cache
+from importlib import resources
+from typing import Any, Literal
+
+from common.actions import ActionTable, action_table
+
+PROFILES = ("paper", "spec", "head")
+
+
+@dataclass(frozen=True)
+class AvoidWallsParams:
+    epsilon: float
+    sweep: float
+    range: Literal["corridor", "free5"]
+
+
+@dataclass(frozen=True)
+class VictoryParams:
+    visibility: Literal["epsilon", "access"]
+    visibility_epsilon: float
+    access_limit: float
+    rule: Literal["recommended", "paper_era"]
+    corridor_check: bool
+    undershoot: bool
+    turn_first_when_blocked: bool
+
+
+@dataclass(frozen=True)
+class ControllerProfile:
+    name: str
+    actions: ActionTable
+    decision_limit: int
+    target_radius: float
+    robot_radius: float
+    buffer_for_robot: float
+    max_laser_range: float
+    avoid_walls: AvoidWallsParams
+    victory: VictoryParams
+    explorer_memory: Literal["pose_change", "decision", "unique"]
+    commonsense: tuple[str, ...]
+    spatial: tuple[str, ...]
+
+    @property
+    def corridor_half_width(self) -> float:
+        return self.robot_radius + self.buffer_for_robot
+
+    @property
+    def move(self) -> tuple[float, ...]:
+        """The params.conf list: 0 then the forward distances."""
+        return (0.0, *self.actions.forward)
+
+    @property
+    def rotate(self) -> tuple[float, ...]:
+        return (0.0, *self.actions.turn)
+
+    @property
+    def advisors(self) -> tuple[str, ...]:
+        return self.commonsense + self.spatial
+
+
+def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
+    return ControllerProfile(
+        name=data["name"],
+        actions=action_table(data["action_table"]),
+        decision_limit=int(data["decision_limit"]),
+        target_radius=float(data["target_radius"]),
+        robot_radius=float(data["robot_radius"]),
+        buffer_for_robot=float(data["buffer_for_robot"]),
+        max_laser_range=float(data["max_laser_range"]),
+        avoid_walls=AvoidWallsParams(**data["avoid_walls"]),
+        victory=VictoryParams(**data["victory"]),
+        explorer_memory=data["explorer"]["memory"],
+        commonsense=tuple(data["advisors"]["commonsense"]),
+        spatial=tuple(data["advisors"]["spatial"]),
+    )
+
+
+@cache
+def load_controller_profile(name: str = "paper") -> ControllerProfile:
+    if name not in PROFILES:
+        raise KeyError(f"no controller profile {name!r}; known: {', '.join(PROFILES)}")
+    text = resources.files("services.controller").joinpath(f"profiles/{name}.toml")
+    return parse_controller_profile(tomllib.loads(text.read_text("utf-8")))
+
+
+def tuned(profile: ControllerProfile, **changes: Any) -> ControllerProfile:
+    """A copy with top-level fields changed (e.g. decision_limit=300)."""
+    return replace(profile, **changes)

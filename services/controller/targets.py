@@ -1,0 +1,34 @@
+"""Target lists: a file of `x y` lines (`#` comments), or a named set of the sim's world."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+
+class TargetsError(ValueError):
+    pass
+
+
+def parse_targets_file(path: str | Path) -> list[tuple[float, float]]:
+    """One `x y` per line, separated by spaces or a tab; `#` lines and blank lines skipped."""
+    try:
+        text = Path(path).read_text("utf-8")
+    except OSError as e:
+        raise TargetsError(f"cannot read targets file {path}: {e.strerror}") from None
+    targets = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        parts = line.split()
+        try:
+            x, y = float(parts[0]), float(parts[1])
+        except (IndexError, ValueError):
+            raise TargetsError(f"{path}:{number}: expected 'x y', got {line!r}") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise TargetsError(f"{path}:{number}: ({x}, {y}) is not finite")
+        targets.append((x, y))
+    if not targets:
+        raise TargetsError(f"{path}: no targets")
+    return targets
