@@ -179,3 +179,11 @@ def open_session(conf: zenoh.Config) -> zenoh.Session:
     """zenoh.open with the logging of its Rust core kept at warnings."""
     zenoh.init_log_from_env_or("warn")
     return zenoh.open(conf)
+
+
+def close_session(session: zenoh.Session, workers: list[threading.Thread]) -> None:
+    """Close the session, then wait for the query workers, which end when their queryables
+    do: a worker left blocked in Zenoh at interpreter exit aborts the process."""
+    session.close()
+    for worker in workers:
+        worker.join(timeout=5.0)

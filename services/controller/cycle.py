@@ -53,7 +53,7 @@ def normalise(values: np.ndarray) -> np.ndarray:
     low, high = float(values.min()), float(values.max())
     if len(values) < 2 or high == low or not np.isfinite(high - low):
         return np.zeros_like(values)
-    return 10.0 * (values - low) / (high - low)
+    return np.clip(10.0 * (values - low) / (high - low), 0.0, 10.0)  # no 10.000000000000002
 
 
 class DecisionCycle:

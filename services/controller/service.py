@@ -23,6 +23,7 @@ from common.service import (
     MSGPACK,
     Reply,
     Request,
+    close_session,
     decode_payload,
     open_session,
     serve_queries,
@@ -67,7 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed for tie-breaking")
     parser.add_argument("--decision-limit", type=int, metavar="N", help="per target")
     parser.add_argument("--run-dir", default="runs/controller", help="where the decision log goes")
-    parser.add_argument("--run", default="", help="run id written into every record")
+    parser.add_argument("--run", dest="run_id", default="", help="run id written into every record")
     parser.add_argument("--sim-timeout", type=float, default=10.0, metavar="S")
     parser.add_argument(
         "--linger", action="store_true",
@@ -262,6 +263,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
     session = open_session(client_config(args.router))
+    workers: list[threading.Thread] = []
     try:
         sim = Sim(session, keys, args.sim_timeout)
         sim.wait()
@@ -271,7 +273,7 @@ def main(args: argparse.Namespace) -> int:
             log.error("%s", e)
             return 2
         decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
-        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=args.run)
+        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=args.run_id)
         resumed = bool(decisions.index or decisions.tasks)
         if resumed:
             _resume(mission, decisions)
@@ -279,10 +281,15 @@ def main(args: argparse.Namespace) -> int:
         core = ControllerCore(mission, decisions)
         decision_pub = session.declare_publisher(keys.controller_decision)
         task_pub = session.declare_publisher(keys.controller_task)
-        serve_queries(session.declare_queryable(keys.controller_evaluate),
-                      lambda r: core.evaluate(r, sim), "controller:evaluate")  # fmt: skip
-        serve_queries(session.declare_queryable(keys.controller_decisions), core.decisions,
-                      "controller:decisions")  # fmt: skip
+        workers.append(
+            serve_queries(
+                session.declare_queryable(keys.controller_evaluate),
+                lambda r: core.evaluate(r, sim),
+                "controller:evaluate",
+            )
+        )
+        workers.append(serve_queries(session.declare_queryable(keys.controller_decisions),
+                                     core.decisions, "controller:decisions"))  # fmt: skip
         token = session.liveliness().declare_token(keys.alive("controller"))
         state = sim.state() if resumed else sim.reset(None)
         log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
@@ -303,7 +310,7 @@ def main(args: argparse.Namespace) -> int:
         token.undeclare()
         decisions.close()
     finally:
-        session.close()
+        close_session(session, workers)
     return 0
 
 

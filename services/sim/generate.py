@@ -13,6 +13,8 @@ import random
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from common.records import Pose
 from services.sim.reachability import free_space
@@ -41,6 +43,9 @@ class _Room:
     x1: float
     y0: float
     y1: float
+    #: The doorway: its centre's x and the y of the wall it is in.
+    door_x: float = 0.0
+    door_y: float = 0.0
 
 
 @dataclass
@@ -79,13 +84,12 @@ def _band(plan: _Plan, rng: random.Random, spec: OfficeSpec, xs: tuple[float, fl
     gaps: list[tuple[float, float]] = []
     widths = _split(rng, xr - xl, *spec.room_width)
     for i, w in enumerate(widths):
-        room = _Room(x, x + w, y0, y1)
-        plan.rooms.append(room)
         if i:
             plan.wall(x, y0, x, y1)
         door = max(spec.min_door, min(rng.uniform(*spec.door_width), w - 0.8))
         start = rng.uniform(x + 0.4, x + w - 0.4 - door)
         gaps.append((start, start + door))
+        plan.rooms.append(_Room(x, x + w, y0, y1, start + door / 2, door_side))
         x += w
     edge = xl
     for a, b in gaps:
@@ -100,8 +104,8 @@ def generate_office(
 ) -> World:  # fmt: skip
     """An office floor of `width` x `height` m, the same for the same seed.
 
-    Target sets: `default`, a tour of `tour` targets over rooms and corridors, and
-    `rooms`, one target in every room."""
+    Target sets: `default`, a tour of `tour` targets over rooms and corridors, each the
+    nearest by path from the one before, and `rooms`, one target in every room."""
     spec = spec or OfficeSpec()
     if width < 20 or height < 12:
         raise ValueError(f"an office needs at least 20 x 12 m, not {width} x {height}")
@@ -144,6 +148,7 @@ def generate_office(
         start=Pose(round((x0 + xl) / 2, 4), round((c0 + c1) / 2, 4), 0.0),
         target_sets=targets,
     )
+    targets["default"] = nearest_first(world, targets["default"])
     space = free_space(world, ROBOT_RADIUS, resolution)
     for set_name, points in targets.items():
         for x, y in points:
@@ -155,12 +160,14 @@ def generate_office(
 def _targets(
     rng: random.Random, plan: _Plan, spec: OfficeSpec, xs: tuple[float, float], tour: int
 ) -> dict[str, list[tuple[float, float]]]:
-    inset = 0.8
-    rooms = [
-        (round(rng.uniform(r.x0 + inset, r.x1 - inset), 2),
-         round(rng.uniform(r.y0 + inset, r.y1 - inset), 2))
-        for r in plan.rooms
-    ]  # fmt: skip
+    """A target in every room, in view of its doorway (1 to 2.5 m inside, roughly in
+    line with the door), and a few along each corridor."""
+    rooms = []
+    for r in plan.rooms:
+        inward = 1.0 if r.door_y <= r.y0 + 1e-9 else -1.0
+        depth = min(rng.uniform(1.0, 2.5), (r.y1 - r.y0) - 0.8)
+        x = min(max(r.door_x + rng.uniform(-0.4, 0.4), r.x0 + 0.8), r.x1 - 0.8)
+        rooms.append((round(x, 2), round(r.door_y + inward * depth, 2)))
     halls = [
         (round(rng.uniform(xs[0] + 1.0, xs[1] - 1.0), 2), round((c0 + c1) / 2, 2))
         for c0, c1 in plan.corridors
@@ -169,3 +176,45 @@ def _targets(
     visits = rooms + halls
     rng.shuffle(visits)
     return {"default": visits[:tour], "rooms": rooms}
+
+
+def nearest_first(world: World, targets: list[tuple[float, float]],
+                  resolution: float = 0.2) -> list[tuple[float, float]]:  # fmt: skip
+    """The targets as a walk: from the start, always the nearest unvisited one by the
+    distance a robot would drive (shortest paths over the reachable grid)."""
+    space = free_space(world, ROBOT_RADIUS, resolution)
+    cells = np.flatnonzero(space.reachable.ravel())
+    if not len(cells) or not targets:
+        return list(targets)
+    ny, nx = space.reachable.shape
+    number = np.full(ny * nx, -1)
+    number[cells] = np.arange(len(cells))
+    rows, cols = [], []
+    for shift, ok in ((1, (cells % nx) < nx - 1), (nx, cells < (ny - 1) * nx)):
+        a = cells[ok]
+        b = a + shift
+        linked = number[b] >= 0
+        rows.append(number[a[linked]])
+        cols.append(number[b[linked]])
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    graph = csr_matrix((np.full(len(r), resolution), (r, c)), shape=(len(cells), len(cells)))
+
+    def node(x: float, y: float) -> int:
+        i, j = space.cell(x, y)
+        flat = np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)
+        if number[flat] >= 0:
+            return int(number[flat])
+        ci, cj = np.divmod(cells, nx)  # the nearest reachable cell
+        return int(np.argmin((ci - i) ** 2 + (cj - j) ** 2))
+
+    points = [(world.start.x, world.start.y), *targets]
+    nodes = [node(x, y) for x, y in points]
+    far = dijkstra(graph, directed=False, indices=nodes)[:, nodes]
+    order: list[int] = []
+    here = 0
+    left = set(range(1, len(points)))
+    while left:
+        here = min(left, key=lambda k: (far[here, k], k))
+        order.append(here)
+        left.remove(here)
+    return [points[k] for k in order]

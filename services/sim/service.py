@@ -23,6 +23,7 @@ from common.service import (
     JSON,
     Reply,
     Request,
+    close_session,
     decode_payload,
     encode_like,
     open_session,
@@ -181,6 +182,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
     session = open_session(client_config(args.router))
+    workers: list[threading.Thread] = []
     try:
         publisher = session.declare_publisher(keys.sim_state)
         encoder = msgspec.msgpack.Encoder()
@@ -197,13 +199,13 @@ def main(args: argparse.Namespace) -> int:
             keys.sim_scan: service.scan,
         }
         for key, handler in routes.items():
-            serve_queries(session.declare_queryable(key), handler, f"sim:{key}")
+            workers.append(serve_queries(session.declare_queryable(key), handler, f"sim:{key}"))
         token = session.liveliness().declare_token(keys.alive("sim"))
         service.publish(service.sim.state)
         log.info("serving %s on %s (world %s)", keys.prefix, args.router, world.name)
         stop.wait()
         token.undeclare()
     finally:  # closing the session undeclares the queryables and ends their workers
-        session.close()
+        close_session(session, workers)
     log.info("stopped")
     return 0
