@@ -16,8 +16,10 @@ TABLE = action_table("paper")
 WALLS = box(10, 10)
 
 
-def situation(x: float, y: float, theta: float, mode: str, target: tuple[float, float],
-              visited: list[tuple[float, float]] | None = None, walls: np.ndarray = WALLS) -> Situation:  # fmt: skip
+def situation(
+    x: float, y: float, theta: float, mode: str, target: tuple[float, float],
+    visited: list[tuple[float, float]] | None = None, walls: np.ndarray = WALLS,
+) -> Situation:  # fmt: skip
     scan = scan_in(walls, x, y, theta)
     candidates = TABLE.turn_set if mode == "turn" else TABLE.move_set
     px, py, turns = expected_positions(scan, candidates, TABLE)
@@ -40,7 +42,8 @@ def test_expected_positions() -> None:
 def test_greedy_is_minus_the_distance_to_the_target() -> None:
     s = situation(2, 5, 0.0, "move", (9, 5))
     assert Greedy().values(s) == pytest.approx(-np.hypot(s.px - 9, s.py - 5))
-    assert int(np.argmax(Greedy().values(s))) == 5  # the longest move
+    values = Greedy().values(s)
+    assert values is not None and int(np.argmax(values)) == 5  # the longest move
 
 
 def test_bigstep_is_the_distance_moved() -> None:
