@@ -129,34 +129,37 @@ class ControllerCore:
         self.lock = threading.Lock()
         self._encoder = msgspec.json.Encoder()
 
-    def decisions(self, request: Request) -> list[Reply]:
-        """`?id=N`, `?id=latest`, or `?from=N;to=M` (inclusive)."""
+    def decisions(self, request: Request) -> Reply:
+        """`?id=N` or `?id=latest`: that record; `?from=N;to=M` (inclusive): an array of
+        the records in the range (one reply, so that no Zenoh consolidation can drop any)."""
         p = request.parameters
         as_json = p.get("format") == "json"
         if "id" in p:
-            wanted = [self._id(p["id"], "id")]
-        elif "from" in p or "to" in p:
-            first = self._id(p.get("from", "1"), "from")
-            last = self._id(p.get("to", "latest"), "to")
-            if last < first:
-                raise RecordError("bad_range", f"to: {last} comes before from: {first}", "to")
-            if last - first + 1 > MAX_RANGE:
-                message = f"from/to: at most {MAX_RANGE} decisions a query"
-                raise RecordError("range_too_large", message, "from")
-            wanted = [i for i in range(first, last + 1) if i in self.log.index]
-        else:
+            payload = self._payload(self._id(p["id"], "id"))
+            if not as_json:
+                return Reply(payload, MSGPACK)
+            record = msgspec.msgpack.decode(payload, type=DecisionRecord)
+            return Reply(self._encoder.encode(record), JSON)
+        if "from" not in p and "to" not in p:
             raise RecordError("missing_id", "id: give ?id=N, ?id=latest or ?from=N;to=M", "id")
-        replies = []
-        for ident in wanted:
-            payload = self.log.read_payload(ident)
-            if payload is None:
-                raise RecordError("unknown_decision", f"id: no decision {ident}", "id")
-            if as_json:
-                record = msgspec.msgpack.decode(payload, type=DecisionRecord)
-                replies.append(Reply(self._encoder.encode(record), JSON))
-            else:
-                replies.append(Reply(payload, MSGPACK))
-        return replies
+        first = self._id(p.get("from", "1"), "from")
+        last = self._id(p.get("to", "latest"), "to")
+        if last < first:
+            raise RecordError("bad_range", f"to: {last} comes before from: {first}", "to")
+        if last - first + 1 > MAX_RANGE:
+            message = f"from/to: at most {MAX_RANGE} decisions a query"
+            raise RecordError("range_too_large", message, "from")
+        payloads = [self._payload(i) for i in range(first, last + 1) if i in self.log.index]
+        if as_json:
+            records = [msgspec.msgpack.decode(x, type=DecisionRecord) for x in payloads]
+            return Reply(self._encoder.encode(records), JSON)
+        return Reply(_msgpack_array(payloads), MSGPACK)
+
+    def _payload(self, ident: int) -> bytes:
+        payload = self.log.read_payload(ident)
+        if payload is None:
+            raise RecordError("unknown_decision", f"id: no decision {ident}", "id")
+        return payload
 
     def _id(self, text: str, field: str) -> int:
         if text == "latest":
@@ -220,6 +223,18 @@ class ControllerCore:
         if not all(math.isfinite(v) for v in (x, y, theta)):
             raise RecordError("bad_pose", "pose: x, y and theta must be finite", "pose")
         return EvaluateRequest(pose=Pose(x, y, theta), target=target)
+
+
+def _msgpack_array(items: list[bytes]) -> bytes:
+    """A MessagePack array of already-encoded items, without decoding them."""
+    n = len(items)
+    if n < 16:
+        head = bytes([0x90 | n])
+    elif n < 1 << 16:
+        head = b"\xdc" + n.to_bytes(2, "big")
+    else:
+        head = b"\xdd" + n.to_bytes(4, "big")
+    return head + b"".join(items)
 
 
 def _targets(args: argparse.Namespace, sim: Sim) -> list[tuple[float, float]]:
