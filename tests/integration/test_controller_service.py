@@ -61,7 +61,7 @@ def ask(
     for reply in session.get(selector, payload=payload, timeout=30.0):
         if reply.ok is not None:
             out.append((True, reply.ok.payload.to_bytes()))
-        else:
+        elif reply.err is not None:
             out.append((False, reply.err.payload.to_bytes()))
     return out
 
