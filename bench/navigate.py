@@ -21,6 +21,7 @@ from services.controller.profile import PROFILES, load_controller_profile, tuned
 from services.sim.generate import generate_office
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import World, load_world
+from services.spatial_model.keeper import ModelKeeper
 
 
 @dataclass
@@ -33,13 +34,20 @@ class Outcome:
 
 
 def navigate(world: World, targets: list[tuple[float, float]], profile_name: str, seed: int,
-             limit: int | None = None, progress: bool = False) -> Outcome:  # fmt: skip
+             limit: int | None = None, progress: bool = False, spatial: bool = True,
+             keeper: ModelKeeper | None = None) -> Outcome:  # fmt: skip
+    """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
+    in to carry a learned model from an earlier pass)."""
     profile = load_controller_profile(profile_name)
     if limit is not None:
         profile = tuned(profile, decision_limit=limit)
+    if not spatial:
+        profile = tuned(profile, spatial=())
+    keeper = keeper if keeper is not None else ModelKeeper()
     sim = Simulator(world, SimConfig(profile="paper" if profile.actions.profile == "paper"
                                      else profile.actions.profile, seed=seed))  # fmt: skip
-    mission = Mission(targets, DecisionCycle(profile, seed=seed))
+    mission = Mission(targets, DecisionCycle(profile, seed=seed),
+                      model=lambda: (keeper.index, keeper.model.revision))  # fmt: skip
     state = sim.state
     collisions = 0
     began = time.perf_counter()
@@ -47,6 +55,8 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     while True:
         step = mission.step(state)
         for event in step.events:
+            if spatial:
+                keeper.observe_event(event)
             if event.kind in ("reached", "abandoned"):
                 per_task.append(event.decisions)
                 if progress:
@@ -55,7 +65,9 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
                           f"decisions", file=sys.stderr, flush=True)  # fmt: skip
         if step.done:
             break
-        assert step.action is not None
+        assert step.action is not None and step.record is not None
+        if spatial:
+            keeper.observe_record(step.record)
         result = sim.act(parse_action(step.action))
         collisions += result.collided
         state = result.state
@@ -89,23 +101,30 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--limit", type=int, help="decision limit per target")
     parser.add_argument("--progress", action="store_true")
+    parser.add_argument("--no-spatial", action="store_true", help="commonsense Advisors only")
+    parser.add_argument("--passes", type=int, default=1,
+                        help="run the targets this many times, keeping the learned model")  # fmt: skip
     parser.add_argument("--out", default="bench/results/navigate.json")
     args = parser.parse_args()
     results = []
     for label, world, targets in worlds(args.world):
         for profile in args.profiles:
-            o = navigate(world, targets, profile, args.seed, args.limit, args.progress)
-            decisions = sum(o.decisions)
-            row = {
-                "world": label, "profile": profile, "seed": args.seed, "reached": o.reached,
+            keeper = ModelKeeper()
+            for run in range(1, args.passes + 1):
+                o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
+                         spatial=not args.no_spatial, keeper=keeper)  # fmt: skip
+                decisions = sum(o.decisions)
+                row = {
+                "world": label, "profile": profile, "pass": run,
+                "spatial": not args.no_spatial, "seed": args.seed, "reached": o.reached,
                 "targets": o.total, "decisions": decisions,
                 "decisions_per_target": decisions / max(1, len(o.decisions)),
                 "median_decisions_per_target": statistics.median(o.decisions or [0]),
                 "collisions": o.collisions, "wall_s": o.wall_s,
                 "decisions_per_s": decisions / o.wall_s if o.wall_s else 0.0,
             }  # fmt: skip
-            results.append(row)
-            print(f"{label:16s} {profile:6s} reached {o.reached:3d}/{o.total:<3d} "
+                results.append(row)
+                print(f"{label:16s} {profile:6s} pass {run} reached {o.reached:3d}/{o.total:<3d} "
                   f"decisions/target {row['decisions_per_target']:7.1f} "
                   f"(median {row['median_decisions_per_target']:.0f}) collisions {o.collisions:4d} "
                   f"{row['decisions_per_s']:6.0f} decisions/s", flush=True)  # fmt: skip

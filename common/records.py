@@ -72,6 +72,10 @@ class TaskEvent(
     decision: int = 0
     time: float = 0.0
     run: str = ""
+    #: Where the robot was when the event happened, and its scan there (the final state of
+    #: a reached target: the spatial model's trails end with it).
+    pose: tuple[float, float, float] | None = None
+    scan: list[float] | None = None
     version: int = SCHEMA_VERSION
 
 
@@ -197,4 +201,65 @@ class ResetRequest(
     pose: Pose | None = None
     #: A whole `semaforr-world/1` object, or None to keep the current world.
     world: dict[str, Any] | None = None
+    version: int = SCHEMA_VERSION
+
+
+# ----------------------------------------------------------------------------- the spatial model
+
+
+class Exit(msgspec.Struct, frozen=True, array_like=True):
+    """A point on a region's circle where a path crossed into region `to`."""
+
+    x: float
+    y: float
+    to: int
+
+
+class Door(msgspec.Struct, frozen=True, array_like=True):
+    """An arc of a region's circle from exit `start` to exit `end` (indices into its exits)."""
+
+    start: int
+    end: int
+    strength: int
+
+
+class Region(msgspec.Struct, kw_only=True):
+    """A circle of free space: centre, radius (the clearance at the centre), exits, doors."""
+
+    x: float
+    y: float
+    r: float
+    exits: list[Exit] = []
+    doors: list[Door] = []
+
+
+class Marker(msgspec.Struct, frozen=True, kw_only=True):
+    """A trail marker: a decision state, its pose and its scan."""
+
+    x: float
+    y: float
+    theta: float
+    ranges: list[float]
+
+
+class Trail(msgspec.Struct, kw_only=True):
+    markers: list[Marker]
+
+
+class SpatialModel(
+    msgspec.Struct, tag="spatial_model", tag_field="type", kw_only=True, omit_defaults=True
+):
+    """SemaFORR's learned model: regions with exits and doors, trails, conveyors, skeleton."""
+
+    revision: int = 0
+    regions: list[Region] = []
+    trails: list[Trail] = []
+    conveyor_cell: float = 2.0
+    #: "ix,iy" -> how many trails entered that cell.
+    conveyors: dict[str, int] = {}
+    #: Region index pairs (a < b) joined by an exit.
+    skeleton: list[tuple[int, int]] = []
+    #: Targets learned from, in order.
+    learned: list[int] = []
+    run: str = ""
     version: int = SCHEMA_VERSION

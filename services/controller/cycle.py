@@ -16,6 +16,7 @@ import numpy as np
 from common.actions import PAUSE, parse_action
 from services.controller.advisors.base import Advisor
 from services.controller.advisors.commonsense import COMMONSENSE
+from services.controller.advisors.spatial import spatial_advisors
 from services.controller.perception import Scan
 from services.controller.profile import ControllerProfile
 from services.controller.situation import Mode, Situation, expected_positions
@@ -69,16 +70,20 @@ class DecisionCycle:
         self.profile = profile
         self.geometry = Geometry.of(profile)
         self.rng = np.random.default_rng(seed)
-        self.advisors: list[Advisor] = list(
-            advisors if advisors is not None
-            else [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
-        )  # fmt: skip
+        if advisors is None:
+            advisors = [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
+            advisors += spatial_advisors(profile.spatial)  # type: ignore[arg-type]
+        self.advisors: list[Advisor] = list(advisors)
         self.tier_two = tier_two
         self.new_target()
 
     def new_target(self) -> None:
         """A task begins: turn first, forget this trip's decisions and places."""
         self.rotate_mode = True
+        for advisor in getattr(self, "advisors", []):
+            reset = getattr(advisor, "reset", None)
+            if reset is not None:
+                reset()  # the Trailer forgets its chosen trail
         self.history: list[str] = []
         self._visited: list[tuple[float, float]] = []
         self._last_pose: tuple[float, float, float] | None = None

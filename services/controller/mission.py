@@ -53,10 +53,13 @@ class Mission:
         return self.targets[self.task] if self.task < len(self.targets) else None
 
     def _event(self, kind: str, state: SensorState) -> TaskEvent:
+        final = kind == "reached"
         return TaskEvent(
             kind=kind,  # type: ignore[arg-type]
             task=self.task, target=self.target, decisions=self.task_decisions,
             decision=self.next_decision - 1, time=state.time, run=self.run,
+            pose=(state.pose.x, state.pose.y, state.pose.theta),
+            scan=state.ranges if final else None,
         )  # fmt: skip
 
     def _next_task(self, step: Step, state: SensorState, outcome: str) -> None:

@@ -1,0 +1,205 @@
+"""The six spatial-model Advisors (semaforr.md §4.3), over a ModelIndex. Each abstains
+(returns None) while there is no model or its commenting condition fails."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from services.controller.advisors.base import FloatArray
+from services.controller.perception import Scan
+from services.controller.situation import Situation
+from services.sim.laser import LaserSpec
+from services.spatial_model.queries import ModelIndex
+
+SPEC = LaserSpec()
+VISIBLE_EPSILON = 0.05
+
+
+def _index(s: Situation) -> ModelIndex | None:
+    return s.model if isinstance(s.model, ModelIndex) and s.model.model.regions else None
+
+
+def _regions(s: Situation, index: ModelIndex) -> tuple[int, int]:
+    return index.region_of(s.scan.x, s.scan.y), index.region_of(*s.target)
+
+
+@dataclass(frozen=True)
+class Access:
+    """Go to a region with many doors: sum of ndoors(R) / max(1, |p - C_R| - r_R)."""
+
+    name: str = "Access"
+    turns_only: bool = False
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None or index.total_doors == 0:
+            return None
+        d = np.hypot(s.px[:, None] - index.centres[None, :, 0],
+                     s.py[:, None] - index.centres[None, :, 1]) - index.radii[None, :]  # fmt: skip
+        return np.asarray((index.door_counts[None, :] / np.maximum(1.0, d)).sum(axis=1))
+
+
+@dataclass(frozen=True)
+class Convey:
+    """Go to frequent, distant conveyors: |p - c| * G(p)."""
+
+    name: str = "Convey"
+    turns_only: bool = False
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None or not index.model.conveyors:
+            return None
+        far = np.hypot(s.px - s.scan.x, s.py - s.scan.y)
+        return np.asarray(far * index.conveyor_counts(s.px, s.py))
+
+
+@dataclass(frozen=True)
+class Enter:
+    """Go into the target's region: toward the boundary of a neighbouring region holding T."""
+
+    name: str = "Enter"
+    turns_only: bool = False
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None:
+            return None
+        here, goal = _regions(s, index)
+        if here < 0 or goal < 0 or here == goal or index.exit_counts[here] == 0:
+            return None
+        v = np.zeros(len(s.candidates))
+        tx, ty = s.target
+        for n in index.nbrs[here]:
+            if np.hypot(tx - index.centres[n, 0], ty - index.centres[n, 1]) < index.radii[n]:
+                v -= np.abs(index.boundary_gap(s.px, s.py, n))
+        return v
+
+
+@dataclass(frozen=True)
+class Exit:
+    """Leave a region without the target: str(D) / max(0.1, |dd(p, D)|) for the nearest door."""
+
+    name: str = "Exit"
+    turns_only: bool = False
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None:
+            return None
+        here, goal = _regions(s, index)
+        if here < 0 or here == goal or not index.doors[here]:
+            return None
+        distances = np.array(
+            [np.abs(index.door_distance(s.px, s.py, d)) for d in index.doors[here]]
+        )
+        strengths = np.array([d.strength for d in index.doors[here]], dtype=np.float64)
+        nearest = np.argmin(distances, axis=0)
+        columns = np.arange(len(s.candidates))
+        return np.asarray(strengths[nearest] / np.maximum(0.1, distances[nearest, columns]))
+
+
+@dataclass(frozen=True)
+class Unlikely:
+    """Avoid dead-end regions: -sum over neighbouring dead ends without T of 1 / ||p-C| - r|."""
+
+    name: str = "Unlikely"
+    turns_only: bool = False
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None:
+            return None
+        here, goal = _regions(s, index)
+        if here < 0 or here == goal or index.exit_counts[here] == 0:
+            return None
+        v = np.zeros(len(s.candidates))
+        tx, ty = s.target
+        for n in index.nbrs[here]:
+            holds_target = (
+                np.hypot(tx - index.centres[n, 0], ty - index.centres[n, 1]) < index.radii[n]
+            )
+            if index.dead_end[n] and not holds_target:
+                v -= 1.0 / np.maximum(0.1, np.abs(index.boundary_gap(s.px, s.py, n)))
+        return v
+
+
+def _marker_scan(marker: object) -> Scan:
+    m = marker  # a common.records.Marker
+    return Scan(m.x, m.y, m.theta, np.asarray(m.ranges, dtype=np.float64),  # type: ignore[attr-defined]
+                SPEC.angle_min, SPEC.angle_increment, SPEC.range_max)  # fmt: skip
+
+
+def sees_segment(scan: Scan, a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """canSeeSegment: some beam, from the robot to its endpoint, crosses segment a-b."""
+    ex, ey = scan.endpoints
+    rx, ry = ex - scan.x, ey - scan.y
+    sx, sy = b[0] - a[0], b[1] - a[1]
+    denom = rx * sy - ry * sx
+    qx, qy = a[0] - scan.x, a[1] - scan.y
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qx * sy - qy * sx) / denom
+        u = (qx * ry - qy * rx) / denom
+    return bool(((np.abs(denom) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)).any())
+
+
+@dataclass
+class Trailer:
+    """Follow a remembered trail toward the target: -|p - m*|, m* its furthest visible marker.
+    The trail is chosen once per target, the first decision one qualifies (§5.6)."""
+
+    name: str = "Trailer"
+    turns_only: bool = False
+    _chosen: tuple[int, bool] | None = field(default=None, repr=False)
+    _sees_target: dict[tuple[int, int, float, float], int] = field(default_factory=dict, repr=False)
+
+    def reset(self) -> None:
+        """A new target: no trail chosen."""
+        self._chosen = None
+
+    def _first_seeing(self, index: ModelIndex, trail: int, target: tuple[float, float]) -> int:
+        key = (index.revision, trail, *target)
+        if key not in self._sees_target:
+            markers = index.model.trails[trail].markers
+            self._sees_target[key] = next(
+                (j for j, m in enumerate(markers)
+                 if _marker_scan(m).can_see_point(target[0], target[1], VISIBLE_EPSILON)), -1,
+            )  # fmt: skip
+        return self._sees_target[key]
+
+    def _choose(self, s: Situation, index: ModelIndex) -> None:
+        for t, trail in enumerate(index.model.trails):
+            j = self._first_seeing(index, t, s.target)
+            if j < 0:
+                continue
+            points = [(m.x, m.y) for m in trail.markers]
+            for i in range(len(points) - 1):
+                if sees_segment(s.scan, points[i], points[i + 1]):
+                    self._chosen = (t, j > i)  # the last qualifying trail and segment win
+
+    def values(self, s: Situation) -> FloatArray | None:
+        index = _index(s)
+        if index is None or not index.model.trails:
+            return None
+        if self._chosen is None:
+            self._choose(s, index)
+            if self._chosen is None:
+                return None
+        trail, forward = self._chosen
+        if trail >= len(index.model.trails):
+            return None
+        markers = index.model.trails[trail].markers
+        order = range(len(markers) - 1, 0, -1) if forward else range(len(markers))
+        for k in order:
+            m = markers[k]
+            if s.scan.can_see_point(m.x, m.y, VISIBLE_EPSILON):
+                return np.asarray(-np.hypot(s.px - m.x, s.py - m.y))
+        return np.zeros(len(s.candidates))
+
+
+def spatial_advisors(names: tuple[str, ...]) -> list[object]:
+    known = {"Access": Access, "Convey": Convey, "Enter": Enter, "Exit": Exit,
+             "Trailer": Trailer, "Unlikely": Unlikely}  # fmt: skip
+    return [known[n]() for n in names if n in known]

@@ -1,0 +1,45 @@
+"""Collects each task's decision states from the controller's records, so that the
+learner can learn when the task's target is reached."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from common.records import DecisionRecord, TaskEvent
+from services.spatial_model.experience import States, states_of
+
+
+@dataclass
+class TaskRecorder:
+    """Decision states by task; a task's states are handed over (and forgotten) once."""
+
+    poses: dict[int, dict[int, tuple[float, float, float]]] = field(default_factory=dict)
+    scans: dict[int, dict[int, list[float]]] = field(default_factory=dict)
+
+    def add(self, record: DecisionRecord) -> None:
+        if record.task is None or record.pose is None or not record.scan:
+            return
+        self.poses.setdefault(record.task, {})[record.decision] = record.pose
+        self.scans.setdefault(record.task, {})[record.decision] = record.scan
+
+    def missing(self, event: TaskEvent) -> list[int]:
+        """Decision ids of the event's task that were never seen (to fetch them)."""
+        first = event.decision - event.decisions + 1
+        have = self.poses.get(event.task, {})
+        return [i for i in range(first, event.decision + 1) if i not in have]
+
+    def finish(self, event: TaskEvent) -> States | None:
+        """The reached task's states in decision order, ending with its final state."""
+        poses = self.poses.pop(event.task, {})
+        scans = self.scans.pop(event.task, {})
+        if event.kind != "reached":
+            return None
+        order = sorted(poses)
+        path = [poses[i] for i in order]
+        ranges = [scans[i] for i in order]
+        if event.pose is not None and event.scan:
+            path.append(event.pose)
+            ranges.append(event.scan)
+        if not path:
+            return None
+        return states_of(path, ranges)
