@@ -93,6 +93,21 @@ def worlds(names: list[str]) -> list[tuple[str, World, list[tuple[float, float]]
     return out
 
 
+def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: World,
+         targets: list[tuple[float, float]], keeper: ModelKeeper) -> dict[str, object]:  # fmt: skip
+    o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
+                 spatial=not args.no_spatial, keeper=keeper)  # fmt: skip
+    decisions = sum(o.decisions)
+    return {
+        "world": label, "profile": profile, "pass": run, "spatial": not args.no_spatial,
+        "seed": args.seed, "reached": o.reached, "targets": o.total, "decisions": decisions,
+        "decisions_per_target": decisions / max(1, len(o.decisions)),
+        "median_decisions_per_target": statistics.median(o.decisions or [0]),
+        "collisions": o.collisions, "wall_s": o.wall_s,
+        "decisions_per_s": decisions / o.wall_s if o.wall_s else 0.0,
+    }  # fmt: skip
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", nargs="+", default=["office"],
@@ -102,8 +117,9 @@ def main() -> int:
     parser.add_argument("--limit", type=int, help="decision limit per target")
     parser.add_argument("--progress", action="store_true")
     parser.add_argument("--no-spatial", action="store_true", help="commonsense Advisors only")
-    parser.add_argument("--passes", type=int, default=1,
-                        help="run the targets this many times, keeping the learned model")  # fmt: skip
+    parser.add_argument(
+        "--passes", type=int, default=1, help="run the targets N times, keeping the learned model"
+    )
     parser.add_argument("--out", default="bench/results/navigate.json")
     args = parser.parse_args()
     results = []
@@ -111,23 +127,15 @@ def main() -> int:
         for profile in args.profiles:
             keeper = ModelKeeper()
             for run in range(1, args.passes + 1):
-                o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
-                         spatial=not args.no_spatial, keeper=keeper)  # fmt: skip
-                decisions = sum(o.decisions)
-                row = {
-                "world": label, "profile": profile, "pass": run,
-                "spatial": not args.no_spatial, "seed": args.seed, "reached": o.reached,
-                "targets": o.total, "decisions": decisions,
-                "decisions_per_target": decisions / max(1, len(o.decisions)),
-                "median_decisions_per_target": statistics.median(o.decisions or [0]),
-                "collisions": o.collisions, "wall_s": o.wall_s,
-                "decisions_per_s": decisions / o.wall_s if o.wall_s else 0.0,
-            }  # fmt: skip
+                row = _row(label, profile, run, args, world, targets, keeper)
                 results.append(row)
-                print(f"{label:16s} {profile:6s} pass {run} reached {o.reached:3d}/{o.total:<3d} "
-                  f"decisions/target {row['decisions_per_target']:7.1f} "
-                  f"(median {row['median_decisions_per_target']:.0f}) collisions {o.collisions:4d} "
-                  f"{row['decisions_per_s']:6.0f} decisions/s", flush=True)  # fmt: skip
+                print(
+                    f"{label:16s} {profile:6s} pass {run} reached {row['reached']:3d}/"
+                    f"{row['targets']:<3d} decisions/target {row['decisions_per_target']:7.1f} "
+                    f"(median {row['median_decisions_per_target']:.0f}) "
+                    f"collisions {row['collisions']:4d} {row['decisions_per_s']:6.0f} decisions/s",
+                    flush=True,
+                )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2) + "\n")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from common.records import Trail
@@ -16,7 +17,7 @@ def add_trail(counts: dict[str, int], trail: Trail, cell: float) -> dict[str, in
     out = dict(counts)
     previous: str | None = None
     markers = trail.markers
-    for a, b in zip(markers, markers[1:], strict=False):
+    for a, b in itertools.pairwise(markers):
         for step in range(11):
             t = step / 10
             key = cell_key(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), cell)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from common.records import Door, Region
@@ -34,7 +35,7 @@ def _doors(region: Region, a: float, b: float) -> list[Door]:
     eps = door_threshold(n, a, b)
     doors: list[list[int]] = []  # [start, end or -1, strength]
     current = [order[0], -1, 1]
-    for previous, nxt in zip(order, order[1:], strict=False):
+    for previous, nxt in itertools.pairwise(order):
         if angle[nxt] - angle[previous] < eps:
             current[1] = nxt
             current[2] += 1

@@ -75,8 +75,8 @@ def learn_exits(regions: list[Region], traces: Sequence[npt.NDArray[np.float64]]
                 begin_found, start, b = True, cur, j
                 continue
             if cur != start:
-                xb = crossing(tuple(trace[b]), tuple(trace[b + 1]), regions[start])  # type: ignore[arg-type]
-                xc = crossing(tuple(trace[j - 1]), tuple(trace[j]), regions[cur])  # type: ignore[arg-type]
+                xb = crossing(tuple(trace[b]), tuple(trace[b + 1]), regions[start])
+                xc = crossing(tuple(trace[j - 1]), tuple(trace[j]), regions[cur])
                 _add_exit(regions[start], xb, cur, merge)
                 _add_exit(regions[cur], xc, start, merge)
                 begin_found, start, b = True, cur, j  # the region just entered is the new start

@@ -3,6 +3,7 @@ so that a decision's cost stays bounded as the model grows."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -21,7 +22,7 @@ def smallest_arc(angles: list[float]) -> float:
     if len(angles) < 2:
         return 0.0
     ordered = sorted(a % TAU for a in angles)
-    gaps = [b - a for a, b in zip(ordered, ordered[1:], strict=False)]
+    gaps = [b - a for a, b in itertools.pairwise(ordered)]
     gaps.append(TAU - (ordered[-1] - ordered[0]))
     return TAU - max(gaps)
 
@@ -67,10 +68,9 @@ class ModelIndex:
             geometry = []
             for d in r.doors:
                 s, e = r.exits[d.start], r.exits[d.end]
-                geometry.append(DoorGeometry(
-                    i, math.atan2(s.y - r.y, s.x - r.x) % TAU, math.atan2(e.y - r.y, e.x - r.x) % TAU,
-                    (s.x, s.y), (e.x, e.y), d.strength,
-                ))  # fmt: skip
+                start = math.atan2(s.y - r.y, s.x - r.x) % TAU
+                end = math.atan2(e.y - r.y, e.x - r.x) % TAU
+                geometry.append(DoorGeometry(i, start, end, (s.x, s.y), (e.x, e.y), d.strength))
             self.doors.append(geometry)
 
     @property
