@@ -16,6 +16,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "explain": ("services.why.explain_cli", "explain decision records offline (JSON lines out)"),
     "sim": ("services.sim.service", "the Freight simulator service"),
     "controller": ("services.controller.service", "the SemaFORR controller service"),
+    "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
+    "model": ("services.spatial_model.plot", "draw a learned spatial model"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
     "router": ("common.router", "the Zenoh router the services join"),
 }

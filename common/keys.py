@@ -58,5 +58,13 @@ class Keys:
     def controller_evaluate(self) -> str:
         return f"{self.prefix}/controller/evaluate"
 
+    @property
+    def spatial_model(self) -> str:
+        return f"{self.prefix}/spatial_model/model"
+
+    @property
+    def spatial_update(self) -> str:
+        return f"{self.prefix}/spatial_model/update"
+
     def alive(self, service: str) -> str:
         return f"{self.prefix}/alive/{service}"

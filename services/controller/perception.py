@@ -120,6 +120,21 @@ def sweep_angles(sweep: float, step: float = 0.005) -> FloatArray:
     return np.concatenate([samples[samples < sweep], [sweep]])
 
 
+def side_limit(scan: Scan, radius: float, sweep: float, centre: float = 0.0) -> float:
+    """How far the robot can advance before its disc touches an obstacle beside its path
+    that the sweep does not look at (beams beyond +-sweep, up to +-90 deg): for a point
+    l to the side and f ahead, with l < radius, contact comes after f - sqrt(r^2 - l^2)."""
+    alphas = scan.angle_min + np.arange(scan.n) * scan.angle_increment - centre
+    side = (np.abs(alphas) > sweep) & (np.abs(alphas) <= math.pi / 2)
+    rho = scan.ranges[side]
+    lateral = rho * np.abs(np.sin(alphas[side]))
+    ahead = rho * np.cos(alphas[side])
+    hit = lateral < radius
+    if not hit.any():
+        return math.inf
+    return float((ahead[hit] - np.sqrt(radius**2 - lateral[hit] ** 2)).min())
+
+
 def max_forward(
     scan: Scan,
     move: tuple[float, ...],
@@ -129,13 +144,17 @@ def max_forward(
     half_width: float,
     use_free5: bool,
     centre: float = 0.0,
+    side_radius: float | None = None,
 ) -> int:
-    """kmax: the largest k with D > move[k], D the free distance ahead minus epsilon."""
+    """kmax: the largest k with D > move[k], D the free distance ahead minus epsilon.
+    With `side_radius`, no move may reach an obstacle beside the path either."""
     if use_free5:
         rho = scan.ranges[scan.indices(sweep + centre)]
         distance = float(min(rho.min(), scan.range_max)) - epsilon
     else:
         distance = corridor_limit(scan, sweep + centre, half_width, centre) - epsilon
+    if side_radius is not None:
+        distance = min(distance, side_limit(scan, side_radius, float(sweep[-1]), centre))
     best = 0
     for k in range(1, len(move)):
         if distance > move[k]:

@@ -18,6 +18,7 @@ class AvoidWallsParams:
     epsilon: float
     sweep: float
     range: Literal["corridor", "free5"]
+    side_guard: bool = False
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,8 @@ from common.validation import RecordError
 from common.zenoh_conf import add_zenoh_arguments, client_config
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
-from services.controller.mission import Mission
+from services.controller.mission import Mission, Step
+from services.controller.model_feed import ModelFeed
 from services.controller.perception import Scan
 from services.controller.profile import PROFILES, load_controller_profile, tuned
 from services.controller.targets import TargetsError, parse_targets_file
@@ -70,6 +71,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--run-dir", default="runs/controller", help="where the decision log goes")
     parser.add_argument("--run", dest="run_id", default="", help="run id written into every record")
     parser.add_argument("--sim-timeout", type=float, default=10.0, metavar="S")
+    parser.add_argument(
+        "--model-wait", type=float, default=5.0, metavar="S",
+        help="after a reached target, wait up to S s for the model it teaches (0: never)",
+    )  # fmt: skip
     parser.add_argument(
         "--linger", action="store_true",
         help="keep serving decisions and evaluations after the mission is done",
@@ -288,7 +293,9 @@ def main(args: argparse.Namespace) -> int:
             log.error("%s", e)
             return 2
         decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
-        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=args.run_id)
+        feed = ModelFeed(session, keys, args.model_wait)
+        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=args.run_id,
+                          model=feed.current)  # fmt: skip
         resumed = bool(decisions.index or decisions.tasks)
         if resumed:
             _resume(mission, decisions)
@@ -313,8 +320,16 @@ def main(args: argparse.Namespace) -> int:
                 step = mission.step(state)
             for event in step.events:
                 task_pub.put(core.log.append_task(event))
-                log.info("target %d %s after %d decisions", event.task + 1, event.kind,
-                         event.decisions)  # fmt: skip
+                if event.kind == "mission_done":
+                    log.info("mission done: %d of %d targets reached",
+                             mission.outcomes.count("reached"), len(targets))  # fmt: skip
+                else:
+                    log.info("target %d %s after %d decisions", event.task + 1, event.kind,
+                             event.decisions)  # fmt: skip
+            if any(e.kind == "reached" for e in step.events) and not step.done:
+                with core.lock:
+                    feed.await_next()  # learning happens between targets
+                    step = _redecide(mission, step, state)
             if step.done:
                 break
             assert step.record is not None and step.action is not None
@@ -323,10 +338,24 @@ def main(args: argparse.Namespace) -> int:
         if args.linger:
             stop.wait()
         token.undeclare()
+        feed.close()
         decisions.close()
     finally:
         close_session(session, workers)
     return 0
+
+
+def _redecide(mission: Mission, step: Step, state: SensorState) -> Step:
+    """The first decision for a new target was made before its model arrived: make it
+    again with the model (the cycle's memory was just reset, so nothing else changes)."""
+    if step.record is None:
+        return step
+    mission.next_decision -= 1
+    mission.task_decisions -= 1
+    mission.cycle.new_target()
+    again = mission.step(state)
+    again.events = step.events + again.events
+    return again
 
 
 def _execute(sim: Sim, action: Action, state: SensorState, stop: threading.Event) -> SensorState:

@@ -33,7 +33,7 @@ class Geometry:
         return max_forward(
             scan, p.move, epsilon=p.avoid_walls.epsilon, sweep=self.sweep,
             half_width=p.corridor_half_width, use_free5=p.avoid_walls.range == "free5",
-            centre=centre,
+            centre=centre, side_radius=p.robot_radius if p.avoid_walls.side_guard else None,
         )  # fmt: skip
 
 

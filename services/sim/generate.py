@@ -34,6 +34,7 @@ class OfficeSpec:
     door_width: tuple[float, float] = (0.9, 1.4)
     min_door: float = 0.8
     unit_height: float = 15.0
+    wall_thickness: float = 0.1
     corridor_targets: float = 0.3
 
 
@@ -54,9 +55,23 @@ class _Plan:
     rooms: list[_Room] = field(default_factory=list)
     corridors: list[tuple[float, float]] = field(default_factory=list)  # (y0, y1)
 
+    thickness: float = 0.1
+
     def wall(self, x0: float, y0: float, x1: float, y1: float) -> None:
-        if abs(x1 - x0) > 1e-9 or abs(y1 - y0) > 1e-9:
-            self.walls.append((round(x0, 4), round(y0, 4), round(x1, 4), round(y1, 4)))
+        """An axis-aligned wall along the given centre line, as the outline of a solid
+        strip `thickness` wide, so that its end faces are there to be seen and hit (a
+        zero-thickness wall seen edge-on is invisible to a laser)."""
+        if abs(x1 - x0) < 1e-9 and abs(y1 - y0) < 1e-9:
+            return
+        h = self.thickness / 2
+        if abs(y1 - y0) < 1e-9:  # horizontal
+            a, b = min(x0, x1), max(x0, x1)
+            corners = [(a, y0 - h), (b, y0 - h), (b, y0 + h), (a, y0 + h)]
+        else:
+            a, b = min(y0, y1), max(y0, y1)
+            corners = [(x0 - h, a), (x0 + h, a), (x0 + h, b), (x0 - h, b)]
+        for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1], strict=True):
+            self.walls.append((round(ax, 4), round(ay, 4), round(bx, 4), round(by, 4)))
 
 
 def _split(rng: random.Random, length: float, low: float, high: float) -> list[float]:
@@ -110,7 +125,7 @@ def generate_office(
     if width < 20 or height < 12:
         raise ValueError(f"an office needs at least 20 x 12 m, not {width} x {height}")
     rng = random.Random(seed)
-    plan = _Plan()
+    plan = _Plan(thickness=spec.wall_thickness)
     x0, y0, x1, y1 = MARGIN, MARGIN, width - MARGIN, height - MARGIN
     plan.wall(x0, y0, x1, y0)
     plan.wall(x1, y0, x1, y1)

@@ -53,7 +53,7 @@ def _add_exit(region: Region, point: Point, to: int, merge: float) -> None:
     for e in region.exits:
         if e.to == to and math.hypot(e.x - point[0], e.y - point[1]) < merge:
             return  # the same way out, seen again (and exact duplicates)
-    region.exits.append(Exit(point[0], point[1], to))
+    region.exits.append(Exit(float(point[0]), float(point[1]), int(to)))
 
 
 def learn_exits(regions: list[Region], traces: Sequence[npt.NDArray[np.float64]],

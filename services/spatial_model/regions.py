@@ -29,7 +29,7 @@ def learn_regions(regions: list[Region], states: States) -> list[Region]:
         for region in out:
             if math.hypot(cx - region.x, cy - region.y) < region.r:
                 gap = math.hypot(region.x - nearest[k, 0], region.y - nearest[k, 1])
-                region.r = min(region.r, gap)
+                region.r = float(min(region.r, gap))
         if r <= 0:
             continue
         hits = [g for g in out if r + g.r - math.hypot(cx - g.x, cy - g.y) > 0]

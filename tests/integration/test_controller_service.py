@@ -180,8 +180,10 @@ def test_the_simulator_vanishing_pauses_the_run_and_loses_nothing(tmp_path: Path
         with client(endpoint) as session:
             wait_alive(session, keys, "sim", processes)
             listener = Listener(session, keys)
+            far = tmp_path / "targets.txt"  # out of reach: each costs the whole decision limit
+            far.write_text("# two targets outside the building\n100 100\n-50 40\n")
             start_controller(processes, endpoint, keys, tmp_path / "run", "--sim-timeout", "2",
-                             "--decision-limit", "80", "--first", "2")  # fmt: skip
+                             "--decision-limit", "300", "--targets", str(far))  # fmt: skip
             listener.wait_for(30)
             processes.stop("sim", signal.SIGKILL)
             count = len(listener.decisions)

@@ -1,0 +1,75 @@
+"""The controller's copy of the spatial model: the newest update it has heard, indexed for
+the Advisors, and a bounded wait for the revision a reached target produces."""
+
+from __future__ import annotations
+
+import logging
+import threading
+
+import msgspec
+import zenoh
+
+from common.keys import Keys
+from common.records import SpatialModel
+from services.spatial_model.params import LearningParams
+from services.spatial_model.queries import ModelIndex
+
+log = logging.getLogger("whynav.controller")
+
+
+class ModelFeed:
+    """Subscribes to `spatial_model/update`; the callback only stores the bytes."""
+
+    def __init__(self, session: zenoh.Session, keys: Keys, wait: float) -> None:
+        self.session = session
+        self.keys = keys
+        self.wait = wait
+        self._lock = threading.Lock()
+        self._pending: bytes | None = None
+        self._index: ModelIndex | None = None
+        self._decoder = msgspec.msgpack.Decoder(SpatialModel)
+        self._spread = LearningParams().dead_end_spread
+        self._subscriber = session.declare_subscriber(keys.spatial_update, self._on_update)
+
+    def _on_update(self, sample: zenoh.Sample) -> None:
+        with self._lock:
+            self._pending = sample.payload.to_bytes()
+
+    def _take(self, payload: bytes) -> None:
+        try:
+            model = self._decoder.decode(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError) as e:
+            log.warning("ignored a bad spatial model: %s", e)
+            return
+        if self._index is None or model.revision > self._index.revision:
+            self._index = ModelIndex(model, self._spread)
+
+    def current(self) -> tuple[ModelIndex | None, int | None]:
+        """The newest model (decoded here, on the controller's own thread)."""
+        with self._lock:
+            payload, self._pending = self._pending, None
+        if payload is not None:
+            self._take(payload)
+        index = self._index
+        return index, (index.revision if index is not None else None)
+
+    def await_next(self) -> None:
+        """After a reached target: wait (bounded) for the revision it produces, if the
+        spatial-model service is there; otherwise carry on with the model we have."""
+        if self.wait <= 0:
+            return
+        alive = self.session.liveliness().get(self.keys.alive("spatial_model"), timeout=0.5)
+        if not any(reply.ok is not None for reply in alive):
+            return
+        _, revision = self.current()
+        wanted = (revision or 0) + 1
+        selector = f"{self.keys.spatial_model}?min_revision={wanted};timeout={self.wait}"
+        for reply in self.session.get(selector, timeout=self.wait + 2.0):
+            if reply.ok is not None:
+                self._take(reply.ok.payload.to_bytes())
+            else:
+                log.info("no spatial model revision %d within %.1f s; carrying on", wanted,
+                         self.wait)  # fmt: skip
+
+    def close(self) -> None:
+        self._subscriber.undeclare()

@@ -1,0 +1,92 @@
+"""`whynav model plot`: the world with the learned regions, doors, trails, conveyor counts
+and skeleton drawn over it."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.patches import Arc, Circle
+
+from common.records import SpatialModel
+from services.sim.world import World, WorldError, default_world, load_world
+from services.spatial_model import store
+
+
+def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
+    x0, y0, x1, y1 = world.bounds
+    scale = 12.0 / max(x1 - x0, y1 - y0)
+    fig, ax = plt.subplots(figsize=(max(4.0, (x1 - x0) * scale), max(3.0, (y1 - y0) * scale)))
+    cell = model.conveyor_cell
+    if model.conveyors:
+        nx, ny = math.ceil((x1 - x0) / cell), math.ceil((y1 - y0) / cell)
+        grid = np.zeros((ny, nx))
+        for key, count in model.conveyors.items():
+            ix, iy = (int(v) for v in key.split(","))
+            if 0 <= ix < nx and 0 <= iy < ny:
+                grid[iy, ix] = count
+        shown = ax.imshow(np.ma.masked_equal(grid, 0), origin="lower", cmap="YlOrRd", alpha=0.6,
+                          extent=(x0, x0 + nx * cell, y0, y0 + ny * cell))  # fmt: skip
+        fig.colorbar(shown, ax=ax, shrink=0.6, label="conveyor count (trails entering the cell)")
+    ax.add_collection(LineCollection([((a, b), (c, d)) for a, b, c, d in world.walls],
+                                     colors="black", linewidths=0.6))  # fmt: skip
+    for region in model.regions:
+        ax.add_patch(Circle((region.x, region.y), region.r, fill=False, color="tab:green", lw=0.7))
+        for e in region.exits:
+            ax.plot(e.x, e.y, ".", color="tab:purple", ms=3)
+        for d in region.doors:
+            s, e = region.exits[d.start], region.exits[d.end]
+            a = math.degrees(math.atan2(s.y - region.y, s.x - region.x))
+            b = math.degrees(math.atan2(e.y - region.y, e.x - region.x))
+            ax.add_patch(Arc((region.x, region.y), 2 * region.r, 2 * region.r, theta1=a,
+                             theta2=b, color="tab:purple", lw=2.5))  # fmt: skip
+    for a, b in model.skeleton:
+        ra, rb = model.regions[a], model.regions[b]
+        ax.plot([ra.x, rb.x], [ra.y, rb.y], color="tab:green", lw=0.5, ls="--")
+    for trail in model.trails:
+        ax.plot([m.x for m in trail.markers], [m.y for m in trail.markers], color="tab:blue",
+                lw=1.0, marker="o", ms=2)  # fmt: skip
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_title(f"{world.name}: spatial model revision {model.revision} — {len(model.regions)} "
+                 f"regions, {sum(len(r.doors) for r in model.regions)} doors, "
+                 f"{len(model.trails)} trails")  # fmt: skip
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    jobs = parser.add_subparsers(dest="model_command", required=True, metavar="JOB")
+    plot = jobs.add_parser("plot", help="draw a run's learned spatial model over its world")
+    plot.add_argument("--run", dest="run_folder", required=True,
+                      help="the spatial-model service's run folder")  # fmt: skip
+    plot.add_argument("--world", help="world file or shipped name (default: office)")
+    plot.add_argument("--out", required=True, help="PNG to write")
+    plot.set_defaults(run=plot_job)
+
+
+def plot_job(args: argparse.Namespace) -> int:
+    if not (Path(args.run_folder) / store.MODEL_FILE).exists():
+        print(f"whynav model plot: no spatial model in {args.run_folder}", file=sys.stderr)
+        return 2
+    try:
+        world = load_world(args.world) if args.world else default_world()
+    except WorldError as e:
+        print(f"whynav model plot: {e}", file=sys.stderr)
+        return 2
+    model, _ = store.load(args.run_folder)
+    print(f"wrote {plot_model(world, model, args.out)}")
+    return 0
