@@ -1,0 +1,98 @@
+"""The spatial-model learner as a process, beside a real router, simulator and controller."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import pytest
+
+from common.keys import Keys
+from common.records import SpatialModel
+from tests.integration.harness import client, router, wait_alive
+from tests.integration.test_controller_service import Listener, ask, start_controller
+
+
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    tmp = tmp_path_factory.mktemp("learner")
+    keys = Keys("learner")
+    with router(tmp) as (endpoint, processes):
+        processes.start("sim", "sim", "--router", endpoint, "--robot", keys.robot)
+        processes.start("spatial_model", "spatial-model", "--router", endpoint, "--robot",
+                        keys.robot, "--run-dir", str(tmp / "model"))  # fmt: skip
+        with client(endpoint) as session:
+            wait_alive(session, keys, "sim", processes)
+            wait_alive(session, keys, "spatial_model", processes)
+            listener = Listener(session, keys)
+            start_controller(processes, endpoint, keys, tmp / "run", "--first", "4")
+            assert listener.done.wait(300), processes.log("controller")[-3000:]
+            yield session, keys, listener, processes, tmp, endpoint
+            listener.close()
+
+
+def model_of(session: Any, selector: str) -> SpatialModel:
+    [(ok, data)] = ask(session, selector)
+    assert ok, data
+    return msgspec.msgpack.decode(data, type=SpatialModel)
+
+
+def test_it_learns_after_every_reached_target_and_the_controller_uses_it(learned: Any) -> None:
+    session, keys, listener, processes, tmp, _ = learned
+    reached = [e for e in listener.tasks if e.kind == "reached"]
+    model = model_of(session, keys.spatial_model)
+    assert model.revision == len(reached) >= 1
+    assert model.learned == [e.task for e in reached]
+    assert len(model.trails) == len(reached) and model.regions
+    assert (tmp / "model" / "spatial_model.msgpack").exists()
+    later = [d for d in listener.decisions if d.task is not None and d.task > reached[0].task]
+    assert later and all(d.model_revision is not None and d.model_revision >= 1 for d in later)
+
+
+def test_min_revision_waits_a_bounded_time(learned: Any) -> None:
+    session, keys, *_ = learned
+    current = model_of(session, keys.spatial_model).revision
+    assert model_of(session, f"{keys.spatial_model}?min_revision={current}").revision == current
+    began = time.monotonic()
+    [(ok, data)] = ask(session, f"{keys.spatial_model}?min_revision={current + 9};timeout=0.5")
+    assert not ok and json.loads(data)["error"] == "revision_not_reached"
+    assert time.monotonic() - began < 10
+    [(ok, data)] = ask(session, f"{keys.spatial_model}?min_revision=abc")
+    assert not ok and json.loads(data)["error"] == "bad_parameter"
+
+
+def test_bad_messages_are_ignored_and_it_keeps_serving(learned: Any) -> None:
+    session, keys, _, processes, *_ = learned
+    before = model_of(session, keys.spatial_model)
+    session.put(keys.controller_decision, b"\xc1\xc1 not a record")
+    session.put(keys.controller_task, msgspec.msgpack.encode({"kind": "reached"}))
+    time.sleep(0.5)
+    assert model_of(session, keys.spatial_model) == before
+    assert "ignored a bad" in processes.log("spatial_model")
+
+
+def test_a_restarted_learner_carries_on_with_what_it_had(learned: Any) -> None:
+    session, keys, _, processes, tmp, endpoint = learned
+    before = model_of(session, keys.spatial_model)
+    assert processes.stop("spatial_model") == 0
+    processes.start("spatial_model", "spatial-model", "--router", endpoint, "--robot",
+                    keys.robot, "--run-dir", str(tmp / "model"))  # fmt: skip
+    wait_alive(session, keys, "spatial_model", processes)
+    assert model_of(session, keys.spatial_model) == before
+    assert "carrying on from revision" in processes.log("spatial_model")
+
+
+def test_model_plot(learned: Any, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    _, _, _, _, tmp, _ = learned
+    out = tmp_path / "model.png"
+    done = subprocess.run([sys.executable, "-m", "common.cli", "model", "plot", "--run",
+                           str(tmp / "model"), "--out", str(out)],
+                          capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
