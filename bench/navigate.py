@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import sys
 import time
@@ -15,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from common.actions import parse_action
+from common.records import Pose, SensorState
+from common.validation import RecordError
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import PROFILES, load_controller_profile, tuned
@@ -35,9 +38,11 @@ class Outcome:
 
 def navigate(world: World, targets: list[tuple[float, float]], profile_name: str, seed: int,
              limit: int | None = None, progress: bool = False, spatial: bool = True,
-             keeper: ModelKeeper | None = None) -> Outcome:  # fmt: skip
+             keeper: ModelKeeper | None = None, per_leg: bool = False) -> Outcome:  # fmt: skip
     """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
-    in to carry a learned model from an earlier pass)."""
+    in to carry a learned model from an earlier pass). With `per_leg`, a robot that gave
+    up on a target is put next to it before the next one, so that one trap does not cost
+    every later target too (semaforr.md §9)."""
     profile = load_controller_profile(profile_name)
     if limit is not None:
         profile = tuned(profile, decision_limit=limit)
@@ -57,6 +62,8 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
         for event in step.events:
             if spatial:
                 keeper.observe_event(event)
+            if per_leg and event.kind == "abandoned" and event.target is not None:
+                state = _place_near(sim, event.target)
             if event.kind in ("reached", "abandoned"):
                 per_task.append(event.decisions)
                 if progress:
@@ -73,6 +80,21 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
         state = result.state
     reached = mission.outcomes.count("reached")
     return Outcome(reached, len(targets), per_task, collisions, time.perf_counter() - began)
+
+
+def _place_near(sim: Simulator, target: tuple[float, float]) -> SensorState:
+    """The robot at the target, or the nearest free pose around it."""
+    for radius in (0.0, 0.3, 0.5, 0.7, 0.9):
+        for k in range(12 if radius else 1):
+            angle = k * math.tau / 12
+            pose = Pose(
+                target[0] + radius * math.cos(angle), target[1] + radius * math.sin(angle), 0.0
+            )
+            try:
+                return sim.reset(pose)
+            except RecordError:
+                continue
+    return sim.state
 
 
 def worlds(names: list[str]) -> list[tuple[str, World, list[tuple[float, float]]]]:
@@ -96,10 +118,11 @@ def worlds(names: list[str]) -> list[tuple[str, World, list[tuple[float, float]]
 def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: World,
          targets: list[tuple[float, float]], keeper: ModelKeeper) -> dict[str, object]:  # fmt: skip
     o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
-                 spatial=not args.no_spatial, keeper=keeper)  # fmt: skip
+                 spatial=not args.no_spatial, keeper=keeper, per_leg=args.per_leg)  # fmt: skip
     decisions = sum(o.decisions)
     return {
         "world": label, "profile": profile, "pass": run, "spatial": not args.no_spatial,
+        "per_leg": args.per_leg,
         "seed": args.seed, "reached": o.reached, "targets": o.total, "decisions": decisions,
         "decisions_per_target": decisions / max(1, len(o.decisions)),
         "median_decisions_per_target": statistics.median(o.decisions or [0]),
@@ -117,6 +140,9 @@ def main() -> int:
     parser.add_argument("--limit", type=int, help="decision limit per target")
     parser.add_argument("--progress", action="store_true")
     parser.add_argument("--no-spatial", action="store_true", help="commonsense Advisors only")
+    parser.add_argument(
+        "--per-leg", action="store_true", help="after giving up on a target, restart beside it"
+    )
     parser.add_argument(
         "--passes", type=int, default=1, help="run the targets N times, keeping the learned model"
     )

@@ -9,8 +9,15 @@ import pytest
 
 from common.actions import action_table
 from common.records import Door, Exit, Marker, Region, SpatialModel, Trail
-from services.controller.advisors.spatial import Access, Convey, Enter, Exit as ExitAdvisor
-from services.controller.advisors.spatial import Trailer, Unlikely, sees_segment
+from services.controller.advisors.spatial import (
+    Access,
+    Convey,
+    Enter,
+    Trailer,
+    Unlikely,
+    sees_segment,
+)
+from services.controller.advisors.spatial import Exit as ExitAdvisor
 from services.controller.situation import Situation, expected_positions
 from services.spatial_model.queries import ModelIndex
 from tests.controller.scenes import box, scan_in

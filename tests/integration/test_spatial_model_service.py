@@ -41,7 +41,7 @@ def model_of(session: Any, selector: str) -> SpatialModel:
 
 
 def test_it_learns_after_every_reached_target_and_the_controller_uses_it(learned: Any) -> None:
-    session, keys, listener, processes, tmp, _ = learned
+    session, keys, listener, _processes, tmp, _ = learned
     reached = [e for e in listener.tasks if e.kind == "reached"]
     model = model_of(session, keys.spatial_model)
     assert model.revision == len(reached) >= 1
