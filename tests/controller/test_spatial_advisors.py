@@ -61,8 +61,9 @@ def test_convey() -> None:
     counts = [MODEL.conveyors.get(f"{math.floor(x / 2)},{math.floor(y / 2)}", 0)
               for x, y in zip(s.px, s.py, strict=True)]  # fmt: skip
     expected = np.hypot(s.px - 10, s.py - 5) * np.array(counts)
-    assert Convey().values(s) == pytest.approx(expected)
-    assert Convey().values(s)[0] == 0  # the pause goes nowhere
+    values = Convey().values(s)
+    assert values is not None and values == pytest.approx(expected)
+    assert values[0] == 0  # the pause goes nowhere
 
 
 def test_enter_is_pulled_to_the_boundary_of_the_neighbour_holding_the_target() -> None:
