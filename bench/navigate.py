@@ -40,7 +40,8 @@ def worlds(names: list[str]) -> list[tuple[str, World, list[tuple[float, float]]
 def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: World,
          targets: list[tuple[float, float]], keeper: ModelKeeper) -> dict[str, object]:  # fmt: skip
     o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
-                 spatial=not args.no_spatial, keeper=keeper, per_leg=args.per_leg)  # fmt: skip
+                 spatial=not args.no_spatial, keeper=keeper, per_leg=args.per_leg,
+                 run=f"pass-{run}")  # fmt: skip
     decisions = sum(o.decisions)
     return {
         "world": label, "profile": profile, "pass": run, "spatial": not args.no_spatial,

@@ -259,7 +259,7 @@ class SpatialModel(
     conveyors: dict[str, int] = {}
     #: Region index pairs (a < b) joined by an exit.
     skeleton: list[tuple[int, int]] = []
-    #: Targets learned from, in order.
-    learned: list[int] = []
+    #: The tasks learned from, in order, as "run:task".
+    learned: list[str] = []
     run: str = ""
     version: int = SCHEMA_VERSION

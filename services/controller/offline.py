@@ -30,7 +30,8 @@ class Outcome:
 
 def navigate(world: World, targets: list[tuple[float, float]], profile_name: str, seed: int,
              limit: int | None = None, progress: bool = False, spatial: bool = True,
-             keeper: ModelKeeper | None = None, per_leg: bool = False) -> Outcome:  # fmt: skip
+             keeper: ModelKeeper | None = None, per_leg: bool = False,
+             run: str = "") -> Outcome:  # fmt: skip
     """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
     in to carry a learned model from an earlier pass). With `per_leg`, a robot that gave
     up on a target is put next to it before the next one, so that one trap does not cost
@@ -43,7 +44,7 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     keeper = keeper if keeper is not None else ModelKeeper()
     sim = Simulator(world, SimConfig(profile="paper" if profile.actions.profile == "paper"
                                      else profile.actions.profile, seed=seed))  # fmt: skip
-    mission = Mission(targets, DecisionCycle(profile, seed=seed),
+    mission = Mission(targets, DecisionCycle(profile, seed=seed), run=run,
                       model=lambda: (keeper.index, keeper.model.revision))  # fmt: skip
     state = sim.state
     collisions = 0

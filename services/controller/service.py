@@ -8,7 +8,9 @@ import argparse
 import copy
 import logging
 import math
+import os
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -69,7 +71,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed for tie-breaking")
     parser.add_argument("--decision-limit", type=int, metavar="N", help="per target")
     parser.add_argument("--run-dir", default="runs/controller", help="where the decision log goes")
-    parser.add_argument("--run", dest="run_id", default="", help="run id written into every record")
+    parser.add_argument(
+        "--run", dest="run_id", default="", help="run id for every record (default: time, pid)"
+    )
     parser.add_argument("--sim-timeout", type=float, default=10.0, metavar="S")
     parser.add_argument(
         "--model-wait", type=float, default=5.0, metavar="S",
@@ -255,6 +259,12 @@ def _targets(args: argparse.Namespace, sim: Sim) -> list[tuple[float, float]]:
     return targets[: args.first] if args.first else targets
 
 
+def _logged_run(decisions: DecisionLog) -> str:
+    """The run id of a log being carried on, so a resumed run keeps its id."""
+    payload = decisions.read_payload(decisions.last_decision)
+    return msgspec.msgpack.decode(payload, type=DecisionRecord).run if payload else ""
+
+
 def _resume(mission: Mission, decisions: DecisionLog) -> None:
     """Carry on a run from its log: the target it was on and that target's memory."""
     finished = [e for e in decisions.tasks if e.kind in ("reached", "abandoned")]
@@ -294,7 +304,10 @@ def main(args: argparse.Namespace) -> int:
             return 2
         decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
         feed = ModelFeed(session, keys, args.model_wait)
-        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=args.run_id,
+        run_id = (
+            args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
+        )
+        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run_id,
                           model=feed.current)  # fmt: skip
         resumed = bool(decisions.index or decisions.tasks)
         if resumed:

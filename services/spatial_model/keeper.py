@@ -32,13 +32,14 @@ class ModelKeeper:
         """Learn when a target is reached; True if the model changed."""
         if event.kind not in ("reached", "abandoned"):
             return False
-        if event.task in self.model.learned:
+        key = f"{event.run}:{event.task}"
+        if key in self.model.learned:
             self.recorder.finish(event)
             return False  # already learned (a replayed event)
         states = self.recorder.finish(event)
         if states is None or len(states) == 0:
             return False
-        self.model, self.traces = learn(self.model, self.traces, states, event.task, self.params)
+        self.model, self.traces = learn(self.model, self.traces, states, key, self.params)
         self._index = None
         log.info("learned from target %d: revision %d, %d regions, %d trails", event.task + 1,
                  self.model.revision, len(self.model.regions), len(self.model.trails))  # fmt: skip

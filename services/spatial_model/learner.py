@@ -20,10 +20,11 @@ def learn(
     model: SpatialModel,
     traces: list[np.ndarray],
     states: States,
-    task: int,
+    task: str,
     params: LearningParams,
 ) -> tuple[SpatialModel, list[np.ndarray]]:
-    """The model after target `task` was reached along `states`, and the traces so far."""
+    """The model after task `task` ("run:index") reached its target along `states`, and
+    the traces so far."""
     trail = learn_trail(states, params.trail_sense_limit, params.trail_sense_beams)
     trails = [*model.trails, trail]
     conveyors = add_trail(model.conveyors, trail, params.conveyor_cell)

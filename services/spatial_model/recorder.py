@@ -13,25 +13,29 @@ from services.spatial_model.experience import States, states_of
 class TaskRecorder:
     """Decision states by task; a task's states are handed over (and forgotten) once."""
 
-    poses: dict[int, dict[int, tuple[float, float, float]]] = field(default_factory=dict)
-    scans: dict[int, dict[int, list[float]]] = field(default_factory=dict)
+    #: (run, task) -> decision id -> pose / scan
+    poses: dict[tuple[str, int], dict[int, tuple[float, float, float]]] = field(
+        default_factory=dict
+    )
+    scans: dict[tuple[str, int], dict[int, list[float]]] = field(default_factory=dict)
 
     def add(self, record: DecisionRecord) -> None:
         if record.task is None or record.pose is None or not record.scan:
             return
-        self.poses.setdefault(record.task, {})[record.decision] = record.pose
-        self.scans.setdefault(record.task, {})[record.decision] = record.scan
+        key = (record.run, record.task)
+        self.poses.setdefault(key, {})[record.decision] = record.pose
+        self.scans.setdefault(key, {})[record.decision] = record.scan
 
     def missing(self, event: TaskEvent) -> list[int]:
         """Decision ids of the event's task that were never seen (to fetch them)."""
         first = event.decision - event.decisions + 1
-        have = self.poses.get(event.task, {})
+        have = self.poses.get((event.run, event.task), {})
         return [i for i in range(first, event.decision + 1) if i not in have]
 
     def finish(self, event: TaskEvent) -> States | None:
         """The reached task's states in decision order, ending with its final state."""
-        poses = self.poses.pop(event.task, {})
-        scans = self.scans.pop(event.task, {})
+        poses = self.poses.pop((event.run, event.task), {})
+        scans = self.scans.pop((event.run, event.task), {})
         if event.kind != "reached":
             return None
         order = sorted(poses)

@@ -45,7 +45,8 @@ def test_it_learns_after_every_reached_target_and_the_controller_uses_it(learned
     reached = [e for e in listener.tasks if e.kind == "reached"]
     model = model_of(session, keys.spatial_model)
     assert model.revision == len(reached) >= 1
-    assert model.learned == [e.task for e in reached]
+    assert model.learned == [f"{e.run}:{e.task}" for e in reached]
+    assert reached[0].run  # every run has an id
     assert len(model.trails) == len(reached) and model.regions
     assert (tmp / "model" / "spatial_model.msgpack").exists()
     later = [d for d in listener.decisions if d.task is not None and d.task > reached[0].task]

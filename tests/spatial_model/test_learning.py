@@ -160,8 +160,8 @@ def test_dead_ends_go_by_the_spread_of_exits() -> None:
 
 def test_learning_runs_every_step_in_order_and_bumps_the_revision() -> None:
     states = path_states(PATH)
-    model, traces = learn(SpatialModel(), [], states, 0, LearningParams())
-    assert model.revision == 1 and model.learned == [0]
+    model, traces = learn(SpatialModel(), [], states, "r:0", LearningParams())
+    assert model.revision == 1 and model.learned == ["r:0"]
     assert len(model.trails) == 1 and model.conveyors and model.regions
     assert len(traces) == 1
     assert any(region_of(model.regions, *p) >= 0 for p in PATH)
