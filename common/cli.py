@@ -17,6 +17,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sim": ("services.sim.service", "the Freight simulator service"),
     "controller": ("services.controller.service", "the SemaFORR controller service"),
     "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
+    "why": ("services.why.service", "the Why explanation service"),
+    "ask": ("services.why.ask_cli", "ask the robot why (over Zenoh)"),
     "model": ("services.spatial_model.plot", "draw a learned spatial model"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
     "router": ("common.router", "the Zenoh router the services join"),

@@ -66,5 +66,13 @@ class Keys:
     def spatial_update(self) -> str:
         return f"{self.prefix}/spatial_model/update"
 
+    @property
+    def why_explain(self) -> str:
+        return f"{self.prefix}/why/explain"
+
+    @property
+    def why_explanation(self) -> str:
+        return f"{self.prefix}/why/explanation"
+
     def alive(self, service: str) -> str:
         return f"{self.prefix}/alive/{service}"

@@ -6,7 +6,7 @@ Pure functions of a validated DecisionRecord and a Profile (why.md §3-§10).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from typing import Any
 
@@ -96,11 +96,22 @@ def explain(record: DecisionRecord, profile: Profile, *, hypothetical: bool = Fa
     tier = validate_record(record, profile.actions)
     _check_tier(tier, profile)
     _check_advisors(record, profile)
-    if tier != "tier3":
-        return _tier_one(record, tier, profile)
-    if _is_only_pause(record, tier, profile):
-        return _only_pause(record, profile)
-    return _tier_three(record, profile, hypothetical)
+    if tier == "tier3" and not _is_only_pause(record, tier, profile):
+        return _tier_three(record, profile, hypothetical)
+    explained = (
+        _tier_one(record, tier, profile) if tier != "tier3" else _only_pause(record, profile)
+    )
+    if hypothetical:
+        explained = replace(explained, why=_would(explained.why, profile.base(record.chosen)))
+    return explained
+
+
+def _would(why: str, action: str) -> str:
+    """A tier-1 or only-pause answer as what the robot would do ("I would ...")."""
+    if why.startswith("I decided to "):
+        return "I would " + why[len("I decided to ") :]
+    reason = why if why.startswith("I ") else why[0].lower() + why[1:]
+    return f"I would {action} because {reason}"
 
 
 # ----------------------------------------------------------------------------- tier 3
