@@ -22,6 +22,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "model": ("services.spatial_model.plot", "draw a learned spatial model"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
     "router": ("common.router", "the Zenoh router the services join"),
+    "up": ("common.deploy:up", "start the router and the four services in the background"),
+    "down": ("common.deploy:down", "stop what `whynav up` started"),
+    "status": ("common.deploy:status", "say what `whynav up` started and what still runs"),
+    "demo": ("common.demo", "the whole system on the default world, explained live"),
 }
 
 
@@ -34,10 +38,12 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     for name, (module_name, help_text) in COMMANDS.items():
         sub = commands.add_parser(name, help=help_text, description=help_text)
         if only is None or only == name:
-            module = importlib.import_module(module_name)
-            module.add_arguments(sub)
-            if hasattr(module, "main"):
-                sub.set_defaults(run=module.main)
+            path, _, job = module_name.partition(":")
+            module = importlib.import_module(path)
+            suffix = f"_{job}" if job else ""
+            getattr(module, f"add{suffix}_arguments")(sub)
+            if hasattr(module, f"main{suffix}"):
+                sub.set_defaults(run=getattr(module, f"main{suffix}"))
     return parser
 
 

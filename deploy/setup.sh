@@ -16,8 +16,12 @@ if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] \
     echo "setup: up to date"
     exit 0
 fi
-echo "setup: installing whynav and its test tools"
-"$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet -e ".[test]"
+echo "setup: installing whynav and its test tools (log: .venv/setup.log)"
+if ! { "$venv/bin/python" -m pip install --upgrade pip \
+        && "$venv/bin/python" -m pip install -e ".[test]"; } > "$venv/setup.log" 2>&1; then
+    tail -n 30 "$venv/setup.log"
+    echo "setup: FAILED (see .venv/setup.log)"
+    exit 1
+fi
 echo "$want" > "$stamp"
 echo "setup: done"
