@@ -3,6 +3,7 @@ served by worker threads (Zenoh callbacks never do the work), each query always 
 
 from __future__ import annotations
 
+import json
 import logging
 import signal
 import threading
@@ -143,22 +144,33 @@ def stop_event_on_signals() -> threading.Event:
 
 
 def decode_payload(request: Request, kind: type[T]) -> T:
-    """The request's payload as `kind`, from MessagePack or JSON (by encoding, else by sniffing)."""
+    """The request's payload as `kind`, from JSON or MessagePack: by its encoding, else by
+    its first byte (a JSON object starts with "{"; a MessagePack map never does)."""
     data = request.payload or b""
-    order = (
-        ("msgpack", "json")
-        if request.is_msgpack or "json" not in request.encoding
-        else ("json", "msgpack")
-    )
+    if "json" in request.encoding:
+        first = "json"
+    elif request.is_msgpack:
+        first = "msgpack"
+    else:
+        first = "json" if data.lstrip()[:1] in (b"{", b"[") else "msgpack"
     errors: list[str] = []
-    for codec in order:
+    for codec in (first, "msgpack" if first == "json" else "json"):
         try:
             if codec == "json":
                 return msgspec.json.decode(data, type=kind)
             return msgspec.msgpack.decode(data, type=kind)
         except msgspec.ValidationError as e:
-            raise RecordError("invalid_payload", f"payload: {e}", "payload") from None
+            if codec == first:
+                raise RecordError("invalid_payload", f"payload: {e}", "payload") from None
+            errors.append(f"{codec}: {e}")
         except msgspec.DecodeError as e:
+            if codec == "json":
+                try:  # NaN and Infinity, as Python writes them: read, so the check names the field
+                    return msgspec.convert(json.loads(data), kind)
+                except msgspec.ValidationError as invalid:
+                    raise RecordError("invalid_payload", f"payload: {invalid}", "payload") from None
+                except ValueError:
+                    pass
             errors.append(f"{codec}: {e}")
     raise RecordError(
         "malformed_payload",

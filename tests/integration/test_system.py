@@ -1,0 +1,222 @@
+"""The whole system as its users meet it: router and four services as processes, questions
+from outside client processes, hostile requests, and a Why service that dies mid-run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import pytest
+import zenoh
+
+from common.deploy import _alive, down_folder, up
+from common.keys import Keys
+from common.launch import free_port
+from common.records import DecisionRecord, ExplainRequest, Explanation
+from common.service import MAX_PAYLOAD, open_session
+from common.zenoh_conf import client_config
+from services.sim.world import default_world
+from tests.integration.test_controller_service import Listener, ask
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def stack_args(robot: str, **changes: Any) -> argparse.Namespace:
+    base = {"port": free_port(), "router": None, "world": None, "targets": "default",
+            "robot": robot, "seed": 1, "first": None, "only": None, "realtime": False}  # fmt: skip
+    return argparse.Namespace(**(base | changes))
+
+
+@pytest.fixture(scope="module")
+def system(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    folder = tmp_path_factory.mktemp("system")
+    args = stack_args("system")
+    held: dict[str, Any] = {}
+
+    def watch(endpoint: str) -> None:
+        held["session"] = open_session(client_config(endpoint))
+        held["listener"] = Listener(held["session"], Keys(args.robot))
+
+    status, endpoint, folder = up(args, folder, ready=watch)
+    assert status == 0
+    try:
+        assert held["listener"].done.wait(600)
+        time.sleep(0.5)
+        yield held["session"], Keys(args.robot), held["listener"], endpoint, folder
+    finally:
+        held["listener"].close()
+        held["session"].close()
+        down_folder(folder)
+
+
+def explain_query(session: zenoh.Session, keys: Keys, params: str = "",
+                  payload: bytes | None = None) -> tuple[bool, Any]:  # fmt: skip
+    [(ok, data)] = ask(session, keys.why_explain + (f"?{params}" if params else ""), payload)
+    return ok, (json.loads(data) if data[:1] in (b"{", b"[") else data)
+
+
+def test_the_full_system_reaches_every_target_of_the_default_world(system: Any) -> None:
+    _, _, listener, _, _ = system
+    outcomes = [e.kind for e in listener.tasks if e.kind in ("reached", "abandoned")]
+    assert outcomes == ["reached"] * len(default_world().targets("default"))
+
+
+def test_every_decision_was_explained(system: Any) -> None:
+    session, keys, listener, _, _ = system
+    for record in listener.decisions[:: max(1, len(listener.decisions) // 25)]:
+        ok, reply = explain_query(session, keys, f"decision={record.decision};question=all")
+        assert ok and reply["decision"] == record.decision and reply["answers"]["why"]
+
+
+def whynav_ask(endpoint: str, robot: str, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "common.cli", "ask", *args, "--router", endpoint,
+                           "--robot", robot], capture_output=True, text=True, timeout=60,
+                          check=False)  # fmt: skip
+
+
+def test_every_question_from_an_outside_client_process(system: Any) -> None:
+    _, keys, listener, endpoint, _ = system
+    why = whynav_ask(endpoint, keys.robot, "why")
+    assert why.returncode == 0 and "why: I " in why.stdout
+    why_not = whynav_ask(endpoint, keys.robot, "why-not", "turn left", "--decision", "2")
+    assert why_not.returncode == 0 and "why not left:3: I " in why_not.stdout
+    sure = whynav_ask(endpoint, keys.robot, "confidence", "--decision", "5")
+    assert sure.returncode == 0 and "how sure:" in sure.stdout
+    start = default_world().start
+    what_if = whynav_ask(endpoint, keys.robot, "what-if", "--x", str(start.x), "--y",
+                         str(start.y), "--theta", "1.57", "--target", "30", "9")  # fmt: skip
+    assert what_if.returncode == 0 and "what if: I would " in what_if.stdout
+    every = whynav_ask(endpoint, keys.robot, "all", "--json", "--decision", "3")
+    answer = json.loads(every.stdout)
+    assert answer["decision"] == 3 and answer["answers"]["why"] and answer["answers"]["confidence"]
+    assert len(listener.decisions) > 5
+
+
+def test_the_query_in_every_form(system: Any) -> None:
+    session, keys, listener, _, _ = system
+    last = listener.decisions[-1]
+    ok, latest = explain_query(session, keys, "decision=latest;question=why")
+    assert ok and latest["decision"] == last.decision and latest["text"] == latest["answers"]["why"]
+    ok, text = explain_query(session, keys, "decision=4;question=confidence;format=text")
+    assert ok and isinstance(text, bytes) and text.decode().startswith(("I'm", "Highly", "Not"))
+    [(ok, packed)] = ask(session, f"{keys.why_explain}?decision=4;format=msgpack")
+    assert ok and msgspec.msgpack.decode(packed, type=Explanation).decision == 4
+    request = ExplainRequest(decision=6, question="why_not", profile="semaforr-2021")
+    ok, reply = explain_query(session, keys, payload=msgspec.json.encode(request))
+    assert ok and reply["profile"] == "semaforr-2021" and reply["answers"]["why_not"]
+    ok, reply = explain_query(session, keys, payload=msgspec.msgpack.encode(request))
+    assert ok and reply["decision"] == 6
+    inline = ExplainRequest(question="why", record=msgspec.structs.replace(last, decision=777))
+    ok, reply = explain_query(session, keys, payload=msgspec.json.encode(inline))
+    assert ok and reply["decision"] == 777
+    ok, reply = explain_query(session, keys, "decision=3;question=why_not;alternative=bearing left")
+    assert ok and [x["action"] for x in reply["answers"]["why_not"]] == ["left:2"]
+
+
+def _record_json(last: DecisionRecord, **changes: Any) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads(msgspec.json.encode(msgspec.structs.replace(last, scan=None)))
+    data.update(changes)
+    return data
+
+
+def test_hostile_requests_get_errors_and_the_service_keeps_answering(system: Any) -> None:
+    session, keys, listener, _, _ = system
+    tier3 = next(d for d in reversed(listener.decisions) if d.tier == "tier3" and d.comments)
+    nan_record = _record_json(tier3)
+    advisor = next(iter(nan_record["comments"]))
+    action = next(iter(nan_record["comments"][advisor]))
+    nan_record["comments"][advisor][action] = math.nan
+    cases = [
+        ("", b"\xc1\xff\x00garbage", ("malformed_payload", "invalid_payload")),
+        ("decision=99999", None, ("unknown_decision",)),
+        ("decision=2;question=why_not;alternative=moonwalk", None, ("unknown_action",)),
+        ("decision=2;question=sing", None, ("unknown_question",)),
+        ("decision=2;profile=klingon", None, ("unknown_profile",)),
+        ("decision=2;format=xml", None, ("unknown_format",)),
+        ("question=what_if;x=nan;y=1", None, ("bad_parameter",)),
+        ("", json.dumps({"question": "all", "record": nan_record}).encode(), ("bad_strength",)),
+        ("", b"{" + b" " * (MAX_PAYLOAD + 10) + b"}", ("payload_too_large",)),
+    ]
+    for params, payload, codes in cases:
+        ok, reply = explain_query(session, keys, params, payload)
+        assert not ok and reply["error"] in codes, (params, reply)
+        assert reply["message"]
+        if reply["error"] == "bad_strength":
+            assert f"comments.{advisor}.{action}" in reply["message"]
+        ok, good = explain_query(session, keys, "decision=latest;question=why")
+        assert ok and good["answers"]["why"]
+
+
+def test_a_why_service_killed_mid_run_still_explains_every_decision(tmp_path: Path) -> None:
+    far = tmp_path / "targets.txt"  # out of reach: a long run
+    far.write_text("100 100\n-50 40\n")
+    args = stack_args("restart", targets=str(far))
+    held: dict[str, Any] = {}
+
+    def watch(endpoint: str) -> None:
+        held["session"] = open_session(client_config(endpoint))
+        held["listener"] = Listener(held["session"], Keys(args.robot))
+
+    status, endpoint, folder = up(args, tmp_path / "stack", ready=watch)
+    assert status == 0
+    session, listener, keys = held["session"], held["listener"], Keys(args.robot)
+    try:
+        listener.wait_for(40)
+        state = json.loads((folder / "state.json").read_text())
+        pid = state["pids"]["why"]
+        import os
+
+        os.kill(pid, signal.SIGKILL)
+        while _alive(pid):
+            time.sleep(0.05)
+        while len(listener.decisions) < 200:
+            time.sleep(0.05)
+        log = open(folder / "logs" / "why.log", "ab")  # noqa: SIM115
+        command = [sys.executable, "-m", "common.cli", "why", "--router", endpoint, "--robot",
+                   args.robot]  # fmt: skip
+        why = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        try:
+            assert listener.done.wait(600)
+            time.sleep(1.0)
+            ids = [d.decision for d in listener.decisions]
+            assert ids == list(range(1, len(ids) + 1))
+            for ident in ids:
+                ok, reply = explain_query(session, keys, f"decision={ident};question=why")
+                assert ok, (ident, reply)
+        finally:
+            why.terminate()
+            why.wait(10)
+            log.close()
+    finally:
+        listener.close()
+        session.close()
+        down_folder(folder)
+
+
+def script(name: str, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(["bash", f"deploy/{name}.sh", *args], cwd=REPO, capture_output=True,
+                          text=True, timeout=300, check=False)  # fmt: skip
+
+
+def test_the_deploy_scripts_start_report_and_stop() -> None:
+    port = str(free_port())
+    started = script("up", "--port", port, "--robot", "scripts", "--first", "1")
+    try:
+        assert started.returncode == 0, started.stderr
+        assert "whynav ask why" in started.stdout
+        status = script("status")
+        assert f"runs/up-{port}" in status.stdout and "why running" in status.stdout
+        again = script("up", "--port", port)
+        assert again.returncode == 1 and "already running" in again.stderr
+    finally:
+        stopped = script("down", "--port", port)
+    assert stopped.returncode == 0 and "controller" in stopped.stdout
+    assert f"runs/up-{port}" not in script("status").stdout
