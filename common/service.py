@@ -199,3 +199,9 @@ def close_session(session: zenoh.Session, workers: list[threading.Thread]) -> No
     session.close()
     for worker in workers:
         worker.join(timeout=5.0)
+
+
+def record_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
+    """A publisher for records that must not be lost: it waits rather than drop a sample
+    when the network is congested (Zenoh's default drops)."""
+    return session.declare_publisher(key, congestion_control=zenoh.CongestionControl.BLOCK)

@@ -28,6 +28,7 @@ from common.service import (
     close_session,
     decode_payload,
     open_session,
+    record_publisher,
     serve_queries,
     stop_event_on_signals,
     wait_for_liveliness,
@@ -314,8 +315,8 @@ def main(args: argparse.Namespace) -> int:
             _resume(mission, decisions)
             log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
         core = ControllerCore(mission, decisions)
-        decision_pub = session.declare_publisher(keys.controller_decision)
-        task_pub = session.declare_publisher(keys.controller_task)
+        decision_pub = record_publisher(session, keys.controller_decision)
+        task_pub = record_publisher(session, keys.controller_task)
         workers.append(
             serve_queries(
                 session.declare_queryable(keys.controller_evaluate),

@@ -22,6 +22,7 @@ from common.service import (
     close_session,
     encode_like,
     open_session,
+    record_publisher,
     serve_queries,
     stop_event_on_signals,
 )
@@ -138,7 +139,7 @@ def main(args: argparse.Namespace) -> int:
     session = open_session(client_config(args.router))
     workers: list[threading.Thread] = []
     try:
-        publisher = session.declare_publisher(keys.spatial_update)
+        publisher = record_publisher(session, keys.spatial_update)
         fetch = _fetcher(session, keys)
         subscribers = [
             session.declare_subscriber(

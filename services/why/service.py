@@ -23,6 +23,7 @@ from common.service import (
     close_session,
     decode_payload,
     open_session,
+    record_publisher,
     serve_queries,
     stop_event_on_signals,
     wait_for_liveliness,
@@ -208,7 +209,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         controller = Controller(session, keys)
         core = WhyCore(index, controller.evaluate)
-        publisher = session.declare_publisher(keys.why_explanation)
+        publisher = record_publisher(session, keys.why_explanation)
         subscriber = session.declare_subscriber(
             keys.controller_decision, lambda s: inbox.put(s.payload.to_bytes()))  # fmt: skip
         decoder = msgspec.msgpack.Decoder(DecisionRecord)

@@ -1,0 +1,157 @@
+"""Benchmark: the `why/explain?question=all` round trip through the router, from a separate
+process (this one) to the Why service process; and the whole pipeline's decisions per
+second on the default world. Goal: median <= 1 ms, p99 <= 5 ms. Prints and writes JSON.
+Run: `.venv/bin/python bench/explain_query.py`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import random
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import msgspec
+
+from common.deploy import down_folder, up
+from common.keys import Keys
+from common.launch import free_port, router
+from common.records import TaskEvent
+from common.service import open_session, record_publisher, wait_for_liveliness
+from common.zenoh_conf import client_config
+from services.sim.world import default_world
+
+
+def records_of_a_run(count: int) -> list[bytes]:
+    """Real decisions: a default-world tour run in-process, encoded as the controller does."""
+    from common.actions import parse_action
+    from services.controller.cycle import DecisionCycle
+    from services.controller.mission import Mission
+    from services.controller.profile import load_controller_profile
+    from services.sim.simulator import Simulator
+
+    world = default_world()
+    sim = Simulator(world)
+    mission = Mission(world.targets("default") * 5, DecisionCycle(load_controller_profile()),
+                      run="bench")  # fmt: skip
+    out: list[bytes] = []
+    state = sim.state
+    while len(out) < count:
+        step = mission.step(state)
+        if step.done or step.record is None or step.action is None:
+            break
+        out.append(msgspec.msgpack.encode(step.record))
+        state = sim.act(parse_action(step.action)).state
+    return out
+
+
+def round_trips(queries: int, decisions: int) -> dict[str, float]:
+    keys = Keys("bench")
+    payloads = records_of_a_run(decisions)
+    with tempfile.TemporaryDirectory() as folder, router(Path(folder)) as (endpoint, processes):
+        processes.start("why", "why", "--router", endpoint, "--robot", keys.robot,
+                        "--catch-up-wait", "0")  # fmt: skip
+        session = open_session(client_config(endpoint))
+        try:
+            wait_for_liveliness(session, keys.alive("why"), 60.0)
+            publisher = record_publisher(session, keys.controller_decision)
+            for payload in payloads:
+                publisher.put(payload)
+            last = len(payloads)
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:  # until the service has them all
+                replies = list(session.get(f"{keys.why_explain}?decision={last};question=why",
+                                           timeout=5.0))  # fmt: skip
+                if replies and replies[0].ok is not None:
+                    break
+                time.sleep(0.1)
+            rng = random.Random(1)
+            samples = []
+            querier = session.declare_querier(keys.why_explain, timeout=5.0)
+            for i in range(queries + 200):
+                ident = rng.randint(1, last)
+                start = time.perf_counter_ns()
+                replies = list(querier.get(parameters=f"decision={ident};question=all"))
+                elapsed = (time.perf_counter_ns() - start) / 1e6
+                assert replies and replies[0].ok is not None
+                if i >= 200:  # warm-up left out
+                    samples.append(elapsed)
+        finally:
+            session.close()
+    ordered = sorted(samples)
+    return {"median_ms": statistics.median(samples),
+            "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
+            "mean_ms": statistics.fmean(samples), "queries": len(samples),
+            "decisions_indexed": len(payloads)}  # fmt: skip
+
+
+def pipeline() -> dict[str, float]:
+    """Decisions per second of router, sim, spatial model, Why and controller together."""
+    args = argparse.Namespace(
+        port=free_port(), router=None, world=None, targets="default", robot="pipeline", seed=1,
+        first=None, only=None, realtime=False,
+    )  # fmt: skip
+    events: list[tuple[float, TaskEvent]] = []
+    held: dict[str, object] = {}
+
+    def watch(endpoint: str) -> None:
+        session = open_session(client_config(endpoint))
+        held["session"] = session
+        decoder = msgspec.msgpack.Decoder(TaskEvent)
+        key = Keys(args.robot).controller_task
+        held["sub"] = session.declare_subscriber(
+            key,
+            lambda s: events.append((time.perf_counter(), decoder.decode(s.payload.to_bytes()))),
+        )
+
+    with tempfile.TemporaryDirectory() as folder:
+        status, _, stack = up(args, Path(folder), ready=watch)
+        assert status == 0
+        try:
+            deadline = time.monotonic() + 600
+            while not any(e.kind == "mission_done" for _, e in events):
+                assert time.monotonic() < deadline
+                time.sleep(0.1)
+        finally:
+            down_folder(stack)
+            held["session"].close()  # type: ignore[attr-defined]
+    first = next(t for t, e in events if e.kind == "started")
+    last, _done = next((t, e) for t, e in events if e.kind == "mission_done")
+    outcomes = [e for _, e in events if e.kind in ("reached", "abandoned")]
+    decisions = sum(e.decisions for e in outcomes)
+    return {"decisions": decisions, "wall_s": last - first,
+            "decisions_per_s": decisions / (last - first),
+            "reached": sum(e.kind == "reached" for e in outcomes),
+            "targets": len(outcomes)}  # fmt: skip
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--queries", type=int, default=3000)
+    parser.add_argument("--decisions", type=int, default=2000)
+    parser.add_argument("--out", default="bench/results/explain_query.json")
+    args = parser.parse_args()
+    trips = round_trips(args.queries, args.decisions)
+    print(f"why/explain question=all round trip: median {trips['median_ms']:.3f} ms, "
+          f"p99 {trips['p99_ms']:.3f} ms over {trips['queries']} queries "
+          "(goal: median <= 1 ms, p99 <= 5 ms)", flush=True)  # fmt: skip
+    flow = pipeline()
+    print(f"pipeline on the default world: {flow['decisions']} decisions in {flow['wall_s']:.1f} s "
+          f"= {flow['decisions_per_s']:.0f} decisions/s ({flow['reached']}/{flow['targets']} "
+          "targets reached)")  # fmt: skip
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"benchmark": "explain_query", "python": platform.python_version(),
+                               "cpus": os.cpu_count(), "round_trip": trips, "pipeline": flow},
+                              indent=2) + "\n")  # fmt: skip
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
