@@ -26,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "down": ("common.deploy:down", "stop what `whynav up` started"),
     "status": ("common.deploy:status", "say what `whynav up` started and what still runs"),
     "demo": ("common.demo", "the whole system on the default world, explained live"),
+    "experiment": ("services.experiment.cli", "the paper's evaluation on a world file"),
 }
 
 

@@ -98,9 +98,10 @@ def up(
     plan = {
         "sim": ["sim", *common, *world, *(["--realtime"] if args.realtime else [])],
         "spatial_model": ["spatial-model", *common, "--run-dir", str(folder / "model")],
-        "why": ["why", *common],
+        "why": ["why", *common, "--profile", getattr(args, "why_profile", "paper")],
         "controller": ["controller", *common, "--targets", args.targets, "--seed",
                        str(args.seed), "--run-dir", str(folder / "controller"), "--linger",
+                       "--profile", getattr(args, "profile", "paper"),
                        *(["--first", str(args.first)] if args.first else [])],
     }  # fmt: skip
     keys = Keys(args.robot)

@@ -113,7 +113,9 @@ class DecisionCycle:
         mandate = victory(scan, goal, self.geometry, kmax)
         timings: dict[str, float] = {}
         if mandate is not None:
-            decision = Decision(mandate, "victory", mode, goal, (), {}, {}, kmax, timings)
+            # VICTORY chose among every action, whatever the alternation would have offered.
+            every = self.profile.actions.names
+            decision = Decision(mandate, "victory", mode, goal, every, {}, {}, kmax, timings)
         else:
             decision = self._vote(scan, goal, mode, kmax, model, timings)
         timings["decide_ms"] = (time.perf_counter() - start) * 1e3

@@ -13,11 +13,9 @@ import random
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from common.records import Pose
-from services.sim.reachability import free_space
+from services.sim.reachability import PathGraph, free_space
 from services.sim.world import ROBOT_RADIUS, World
 
 MARGIN = 0.5
@@ -197,34 +195,11 @@ def nearest_first(world: World, targets: list[tuple[float, float]],
                   resolution: float = 0.2) -> list[tuple[float, float]]:  # fmt: skip
     """The targets as a walk: from the start, always the nearest unvisited one by the
     distance a robot would drive (shortest paths over the reachable grid)."""
-    space = free_space(world, ROBOT_RADIUS, resolution)
-    cells = np.flatnonzero(space.reachable.ravel())
-    if not len(cells) or not targets:
-        return list(targets)
-    ny, nx = space.reachable.shape
-    number = np.full(ny * nx, -1)
-    number[cells] = np.arange(len(cells))
-    rows, cols = [], []
-    for shift, ok in ((1, (cells % nx) < nx - 1), (nx, cells < (ny - 1) * nx)):
-        a = cells[ok]
-        b = a + shift
-        linked = number[b] >= 0
-        rows.append(number[a[linked]])
-        cols.append(number[b[linked]])
-    r, c = np.concatenate(rows), np.concatenate(cols)
-    graph = csr_matrix((np.full(len(r), resolution), (r, c)), shape=(len(cells), len(cells)))
-
-    def node(x: float, y: float) -> int:
-        i, j = space.cell(x, y)
-        flat = np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)
-        if number[flat] >= 0:
-            return int(number[flat])
-        ci, cj = np.divmod(cells, nx)  # the nearest reachable cell
-        return int(np.argmin((ci - i) ** 2 + (cj - j) ** 2))
-
+    if not targets:
+        return []
+    graph = PathGraph(free_space(world, ROBOT_RADIUS, resolution))
     points = [(world.start.x, world.start.y), *targets]
-    nodes = [node(x, y) for x, y in points]
-    far = dijkstra(graph, directed=False, indices=nodes)[:, nodes]
+    far = graph.distances(points, points)
     order: list[int] = []
     here = 0
     left = set(range(1, len(points)))

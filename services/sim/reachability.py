@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from services.sim.world import World
 
@@ -73,3 +75,49 @@ def free_space(world: World, radius: float, resolution: float = 0.05) -> FreeSpa
     label = labels[min(max(i, 0), ny - 1), min(max(j, 0), nx - 1)]
     reachable = labels == label if label else np.zeros_like(free)
     return FreeSpace(reachable, (x0, y0), resolution)
+
+
+class PathGraph:
+    """Shortest driving distances between points over the reachable cells (4-neighbour
+    grid, scipy's Dijkstra)."""
+
+    def __init__(self, space: FreeSpace) -> None:
+        self.space = space
+        reachable = space.reachable
+        self.cells = np.flatnonzero(reachable.ravel())
+        ny, nx = reachable.shape
+        self.shape = (ny, nx)
+        self.number = np.full(ny * nx, -1)
+        self.number[self.cells] = np.arange(len(self.cells))
+        rows, cols = [], []
+        for shift, ok in ((1, (self.cells % nx) < nx - 1), (nx, self.cells < (ny - 1) * nx)):
+            a = self.cells[ok]
+            linked = self.number[a + shift] >= 0
+            rows.append(self.number[a[linked]])
+            cols.append(self.number[a[linked] + shift])
+        r, c = np.concatenate(rows), np.concatenate(cols)
+        n = len(self.cells)
+        self.graph = csr_matrix((np.full(len(r), space.resolution), (r, c)), shape=(n, n))
+
+    def node(self, x: float, y: float) -> int:
+        """The reachable cell at (x, y), or the nearest one."""
+        ny, nx = self.shape
+        i, j = self.space.cell(x, y)
+        flat = min(max(i, 0), ny - 1) * nx + min(max(j, 0), nx - 1)
+        if self.number[flat] >= 0:
+            return int(self.number[flat])
+        ci, cj = np.divmod(self.cells, nx)
+        return int(np.argmin((ci - i) ** 2 + (cj - j) ** 2))
+
+    def distances(self, sources: list[tuple[float, float]],
+                  targets: list[tuple[float, float]]) -> np.ndarray:  # fmt: skip
+        """(len(sources), len(targets)) driving distances; inf where unreachable."""
+        if not len(self.cells):
+            return np.full((len(sources), len(targets)), np.inf)
+        want = [self.node(x, y) for x, y in targets]
+        out = np.empty((len(sources), len(targets)))
+        for start in range(0, len(sources), 16):  # bounded memory on big floors
+            chunk = [self.node(x, y) for x, y in sources[start : start + 16]]
+            out[start : start + len(chunk)] = dijkstra(self.graph, directed=False,
+                                                       indices=chunk)[:, want]  # fmt: skip
+        return out

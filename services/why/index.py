@@ -36,6 +36,8 @@ class DecisionIndex:
     explained: dict[tuple[str, int], Explanation] = field(default_factory=dict)
     latest: tuple[str, int] | None = None
     lock: threading.Lock = field(default_factory=threading.Lock)
+    #: The profile every arriving decision is explained with.
+    profile: str = DEFAULT_PROFILE
 
     def add(self, record: DecisionRecord, live: bool = True) -> Explanation | None:
         """Store and explain a record; None if it was already there. A live record of a
@@ -47,7 +49,7 @@ class DecisionIndex:
         slim = msgspec.structs.replace(record, scan=None)
         began = time.perf_counter()
         try:
-            explained = explain(slim, load_profile(DEFAULT_PROFILE))
+            explained = explain(slim, load_profile(self.profile))
             result: Explanation | None = full_explanation(
                 slim, explained, (time.perf_counter() - began) * 1e3
             )

@@ -42,6 +42,8 @@ TEXT = "text/plain;charset=utf-8"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_zenoh_arguments(parser)
+    parser.add_argument("--profile", default="paper", choices=("paper", "semaforr-2021"),
+                        help="the profile of the published explanations")  # fmt: skip
     parser.add_argument(
         "--catch-up-wait", type=float, default=5.0, metavar="S",
         help="at start, how long to wait for the controller to fetch what was missed",
@@ -203,7 +205,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
     inbox: queue.Queue[bytes | None] = queue.Queue()
-    index = DecisionIndex()
+    index = DecisionIndex(profile=args.profile)
     session = open_session(client_config(args.router))
     workers: list[threading.Thread] = []
     try:

@@ -1,0 +1,1 @@
+"""The paper's evaluation: a whole-system run over a world's targets, and its report."""

@@ -1,0 +1,76 @@
+"""`whynav experiment`: the paper's evaluation on a world file (issue 7)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from pathlib import Path
+
+from common.launch import free_port
+from services.experiment.collect import collect
+from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
+from services.sim.world import WorldError, load_world, shipped_world_path
+from services.spatial_model import store
+from services.spatial_model.plot import plot_model
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--world", required=True, help="world file or shipped name")
+    parser.add_argument("--targets", default="default", help="target set of the world")
+    parser.add_argument("--out", required=True, help="folder for report.json, report.md, plots")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--profile", default="paper", choices=("paper", "spec", "head"),
+                        help="controller profile")  # fmt: skip
+    parser.add_argument("--why-profile", default="paper", choices=("paper", "semaforr-2021"))
+    parser.add_argument("--first", type=int, metavar="N", help="only the first N targets")
+    parser.add_argument("--timeout", type=float, default=7200.0, metavar="S")
+
+
+def main(args: argparse.Namespace) -> int:
+    command = "whynav experiment " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else [])
+    try:
+        world = load_world(args.world)
+        targets = world.targets(args.targets)
+    except WorldError as e:
+        print(f"whynav experiment: {e}", file=sys.stderr)
+        return 2
+    path = Path(args.world)
+    world_file = str(path.resolve()) if path.exists() else str(shipped_world_path(args.world))
+    total = min(len(targets), args.first) if args.first else len(targets)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stack_args = argparse.Namespace(
+        port=free_port(), router=None, world=world_file, targets=args.targets,
+        robot="experiment", seed=args.seed, first=args.first, only=None, realtime=False,
+        profile=args.profile, why_profile=args.why_profile,
+    )  # fmt: skip
+    print(f"{world.name}: {total} targets of {args.targets}; starting the system ...",
+          file=sys.stderr, flush=True)  # fmt: skip
+    run = collect(stack_args, total, out / "stack", args.timeout)
+    nav = navigation(world, run)
+    report = {
+        "targets": nav["targets"],
+        **run.aggregate.report(),
+        "wall_s": run.wall_s,
+        "world": world.name, "target_set": args.targets, "seed": args.seed,
+        "profile": args.profile, "why_profile": args.why_profile,
+        "decisions_per_target": nav["decisions_per_target"],
+        "path_ratio_median": nav["path_ratio_median"],
+        "explained": run.explained,
+        "versions": versions(),
+        "legs": nav["legs"],
+    }  # fmt: skip
+    (out / "report.json").write_text(json.dumps(report, indent=2) + "\n")
+    (out / "report.md").write_text(report_md(report, command))
+    plot_paths(world, run, nav["legs"], out / "paths.png")
+    plot_histograms(run, out / "statistics.png")
+    model, _ = store.load(out / "stack" / "model")
+    plot_model(world, model, out / "spatial_model.png")
+    t = report["targets"]
+    print(f"{t['reached']}/{t['total']} targets reached, {report['decisions']['total']} "
+          f"decisions, explained in {report['explain_ms']['all']:.3f} ms on average, "
+          f"readability {report['readability']['overall']['all']:.2f}, {run.wall_s:.0f} s; "
+          f"report in {out}")  # fmt: skip
+    return 0

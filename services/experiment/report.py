@@ -1,0 +1,195 @@
+"""The experiment's report: report.json (the paper's layout), report.md and the plots."""
+
+from __future__ import annotations
+
+import math
+import platform
+import tomllib
+from importlib import metadata, resources
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import itertools
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.collections import LineCollection
+
+from services.experiment.collect import Run
+from services.sim.reachability import PathGraph, free_space
+from services.sim.world import ROBOT_RADIUS, World
+from services.why.profile import load_profile
+
+
+def paper_figures() -> dict[str, Any]:
+    text = resources.files("services.experiment").joinpath("paper.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def _length(points: list[tuple[float, float]]) -> float:
+    return float(sum(math.dist(a, b) for a, b in itertools.pairwise(points)))
+
+
+def _failure(path: list[tuple[float, float]], target: tuple[float, float]) -> str:
+    """Why a target was given up: close but out of decisions, trapped, or wandering."""
+    if not path:
+        return "out of decisions"
+    if math.dist(path[-1], target) < 5.0:
+        return "out of decisions (within 5 m)"
+    tail = np.asarray(path[len(path) // 2 :])
+    span = float(np.hypot(*(tail.max(axis=0) - tail.min(axis=0))))
+    return "trapped in a room" if span < 12.0 else "wandering"
+
+
+def navigation(world: World, run: Run) -> dict[str, Any]:
+    outcomes = [e for e in run.events if e.kind in ("reached", "abandoned")]
+    starts: list[tuple[float, float]] = []
+    here = (world.start.x, world.start.y)
+    for e in outcomes:
+        starts.append(here)
+        if e.pose is not None:
+            here = (e.pose[0], e.pose[1])
+    graph = PathGraph(free_space(world, ROBOT_RADIUS, 0.2))
+    targets = [e.target or (0.0, 0.0) for e in outcomes]
+    shortest = graph.distances(starts, targets).diagonal() if outcomes else np.zeros(0)
+    legs = []
+    for e, start, best in zip(outcomes, starts, shortest, strict=True):
+        path = [start, *run.paths.get(e.task, [])]
+        leg: dict[str, Any] = {"task": e.task, "target": list(e.target or ()), "outcome": e.kind,
+                               "decisions": e.decisions, "path_m": _length(path),
+                               "shortest_m": float(best)}  # fmt: skip
+        if e.kind == "abandoned":
+            leg["failure"] = _failure(path[1:], e.target or (0.0, 0.0))
+        legs.append(leg)
+    reached = [x for x in legs if x["outcome"] == "reached" and x["shortest_m"] > 0.5]
+    ratios = [x["path_m"] / x["shortest_m"] for x in reached if math.isfinite(x["shortest_m"])]
+    return {
+        "targets": {"total": len(outcomes),
+                    "reached": sum(e.kind == "reached" for e in outcomes),
+                    "abandoned": sum(e.kind == "abandoned" for e in outcomes)},
+        "decisions_per_target": (sum(e.decisions for e in outcomes) / len(outcomes)
+                                 if outcomes else 0.0),
+        "path_ratio_median": float(np.median(ratios)) if ratios else None,
+        "legs": legs,
+    }  # fmt: skip
+
+
+def versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in ("whynav", "eclipse-zenoh", "msgspec", "numpy", "pymunk", "numba", "scipy"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "unknown"
+    return out
+
+
+def plot_paths(world: World, run: Run, legs: list[dict[str, Any]], out: Path) -> None:
+    x0, y0, x1, y1 = world.bounds
+    scale = 12.0 / max(x1 - x0, y1 - y0)
+    fig, ax = plt.subplots(figsize=(max(4.0, (x1 - x0) * scale), max(3.0, (y1 - y0) * scale)))
+    ax.add_collection(LineCollection([((a, b), (c, d)) for a, b, c, d in world.walls],
+                                     colors="black", linewidths=0.5))  # fmt: skip
+    for leg in legs:
+        path = run.paths.get(leg["task"], [])
+        if len(path) > 1:
+            xs, ys = zip(*path, strict=True)
+            color = "tab:blue" if leg["outcome"] == "reached" else "tab:red"
+            ax.plot(xs, ys, color=color, lw=0.4, alpha=0.6)
+        tx, ty = leg["target"]
+        ax.plot(tx, ty, "*", color="tab:green" if leg["outcome"] == "reached" else "tab:red", ms=4)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    reached = sum(leg["outcome"] == "reached" for leg in legs)
+    ax.set_title(f"{world.name}: paths to {len(legs)} targets ({reached} reached: blue; "
+                 "given up: red)")  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def plot_histograms(run: Run, out: Path) -> None:
+    profile = load_profile("paper")
+    bounds = {
+        "G": (profile.agreement.bounds[:2], "level of agreement G (low agreement = high G)"),
+        "T": (profile.overall_support.bounds[:2], "overall support T"),
+        "L": (profile.confidence.bounds[:2], "confidence L"),
+        "dt": ((-profile.clear_preference, profile.clear_preference), "t_ik - t_ij"),
+        "dT": (profile.support_difference.bounds[:2], "T_k - T_j"),
+    }
+    fig, axes = plt.subplots(1, 5, figsize=(18, 3.4))
+    for ax, (name, (marks, label)) in zip(axes, bounds.items(), strict=True):
+        values = np.asarray(run.aggregate.values.get(name, []))
+        values = values[np.isfinite(values)]
+        if len(values):
+            ax.hist(values, bins=50, color="tab:blue", alpha=0.8)
+        for m in marks:
+            ax.axvline(m, color="tab:red", ls="--", lw=1)
+        ax.set_title(label, fontsize=9)
+    fig.suptitle("Tier-3 statistics with the paper's interval bounds (red)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.2f}%"
+
+
+def report_md(report: dict[str, Any], command: str) -> str:
+    paper = paper_figures()
+    lines = [f"# Experiment: {report['world']}, target set {report['target_set']}", "",
+             f"Command: `{command}`", "",
+             f"Seed {report['seed']}, controller profile {report['profile']}, wall time "
+             f"{report['wall_s']:.0f} s.", "", "## Navigation", ""]  # fmt: skip
+    t = report["targets"]
+    share = _pct(t["reached"] / max(1, t["total"]))
+    lines += [f"Targets reached: {t['reached']} of {t['total']} ({share}); "
+              f"abandoned: {t['abandoned']}. Decisions per target: "
+              f"{report['decisions_per_target']:.0f}.", ""]  # fmt: skip
+    if report.get("path_ratio_median"):
+        lines += [f"Median path length over shortest path (reached targets): "
+                  f"{report['path_ratio_median']:.2f}.", ""]  # fmt: skip
+    failed = [leg for leg in report["legs"] if leg["outcome"] == "abandoned"]
+    if failed:
+        lines += ["| target | at | why it failed |", "| --- | --- | --- |"]
+        lines += [f"| {leg['task'] + 1} | ({leg['target'][0]:.1f}, {leg['target'][1]:.1f}) | "
+                  f"{leg['failure']} |" for leg in failed]  # fmt: skip
+        lines.append("")
+    lines += ["## Table 4: explanations (this run / the paper)", "",
+              "| | tier 1 | tier 3 | all |", "| --- | --- | --- | --- |"]  # fmt: skip
+
+    def row(label: str, ours: dict[str, float], theirs: dict[str, float], fmt: str) -> str:
+        cells = [f"{ours[k]:{fmt}} / {theirs[k]:{fmt}}" for k in ("tier1", "tier3", "all")]
+        return f"| {label} | " + " | ".join(cells) + " |"
+
+    d = dict(report["decisions"])
+    d["all"] = d.pop("total")
+    pd = dict(paper["decisions"])
+    pd["all"] = pd.pop("total")
+    lines.append(row("decisions", d, pd, ".0f"))
+    lines.append(row("mean ms to explain", report["explain_ms"], paper["explain_ms"], ".3f"))
+    for q, label in (
+        ("why", "why?"),
+        ("confidence", "confidence?"),
+        ("why_not", "something else?"),
+    ):
+        lines.append(row(f"unique phrasings: {label}", report["unique_phrasings"][q],
+                         paper["unique_phrasings"][q], ".0f"))  # fmt: skip
+    for q, label in (("why", "why?"), ("confidence", "confidence?"), ("why_not", "something else?"),
+                     ("overall", "overall")):  # fmt: skip
+        lines.append(row(f"readability: {label}", report["readability"][q],
+                         paper["readability"][q], ".2f"))  # fmt: skip
+    lines += ["", "## Table 5: tier-3 statistics by interval (this run / the paper)", "",
+              "| | low | medium | high |", "| --- | --- | --- | --- |"]  # fmt: skip
+    names = {"G": "G_k", "T": "T_k", "L": "L_k", "dt": "t_ik - t_ij", "dT": "T_k - T_j"}
+    for key, label in names.items():
+        ours, theirs = report["distributions"][key], paper["distributions"][key]
+        cells = [f"{_pct(ours[k])} / {_pct(theirs[k])}" for k in ("low", "medium", "high")]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    lines += ["", "Plots: `paths.png`, `spatial_model.png`, `statistics.png`.", ""]
+    return "\n".join(lines)
