@@ -9,15 +9,14 @@ Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/controller.p
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
-import statistics
 import sys
 import time
 from pathlib import Path
 
 from common.actions import parse_action
+from common.benchmarks import latency, write_results
 from services.controller.cycle import DecisionCycle
 from services.controller.offline import navigate
 from services.controller.perception import Scan
@@ -78,20 +77,12 @@ def main() -> int:
     for name, values in samples.items():
         if not values:
             continue
-        ordered = sorted(values)
-        figures = {
-            "median_ms": statistics.median(values),
-            "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
-            "samples": len(values),
-        }
+        figures = latency(values)
         results[name] = figures
         print(f"{name:11s} median {figures['median_ms']:.3f} ms  p99 {figures['p99_ms']:.3f} ms  "
               f"({len(values)} decisions)")  # fmt: skip
     print("goal: one decision cycle median <= 2 ms")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results(args.out, results)
     return 0
 
 

@@ -8,11 +8,9 @@ Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/explain.py`.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import random
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -21,6 +19,7 @@ from pathlib import Path
 
 import msgspec
 
+from common.benchmarks import latency, write_results
 from common.records import DecisionRecord
 from services.why.explainer import answer
 from services.why.profile import PROFILES, load_profile
@@ -50,11 +49,6 @@ def decision(rng: random.Random, number: int, profile: str) -> DecisionRecord:
     )
 
 
-def percentile(values: list[float], q: float) -> float:
-    ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
-
-
 def in_process(profile_name: str, records: list[DecisionRecord], repeats: int) -> dict[str, float]:
     """Milliseconds for every answer (why, confidence, why-not for every alternative)."""
     profile = load_profile(profile_name)
@@ -67,12 +61,7 @@ def in_process(profile_name: str, records: list[DecisionRecord], repeats: int) -
         start = clock()
         answer(record, profile, "all", None)
         samples.append((clock() - start) / 1e6)
-    return {
-        "median_ms": statistics.median(samples),
-        "p99_ms": percentile(samples, 0.99),
-        "mean_ms": statistics.fmean(samples),
-        "samples": len(samples),
-    }
+    return latency(samples)
 
 
 def command_line(records: list[DecisionRecord], profile: str) -> dict[str, float]:
@@ -128,10 +117,7 @@ def main() -> int:
           f"{cli['decisions_per_s']:.0f} decisions/s including start-up "
           f"({cli['decisions_per_s_after_startup']:.0f}/s after {cli['startup_s']:.2f} s "
           "start-up; goal >= 4,000/s)")  # fmt: skip
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results(args.out, results)
     return 0
 
 

@@ -6,11 +6,9 @@ Run: `.venv/bin/python bench/explain_query.py`."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import random
-import statistics
 import sys
 import tempfile
 import time
@@ -18,6 +16,7 @@ from pathlib import Path
 
 import msgspec
 
+from common.benchmarks import latency, write_results
 from common.deploy import down_folder, up
 from common.keys import Keys
 from common.launch import free_port, router
@@ -83,11 +82,7 @@ def round_trips(queries: int, decisions: int) -> dict[str, float]:
                     samples.append(elapsed)
         finally:
             session.close()
-    ordered = sorted(samples)
-    return {"median_ms": statistics.median(samples),
-            "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
-            "mean_ms": statistics.fmean(samples), "queries": len(samples),
-            "decisions_indexed": len(payloads)}  # fmt: skip
+    return {**latency(samples), "queries": len(samples), "decisions_indexed": len(payloads)}
 
 
 def pipeline() -> dict[str, float]:
@@ -144,12 +139,9 @@ def main() -> int:
     print(f"pipeline on the default world: {flow['decisions']} decisions in {flow['wall_s']:.1f} s "
           f"= {flow['decisions_per_s']:.0f} decisions/s ({flow['reached']}/{flow['targets']} "
           "targets reached)")  # fmt: skip
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"benchmark": "explain_query", "python": platform.python_version(),
-                               "cpus": os.cpu_count(), "round_trip": trips, "pipeline": flow},
-                              indent=2) + "\n")  # fmt: skip
-    print(f"wrote {out}")
+    results = {"benchmark": "explain_query", "python": platform.python_version(),
+               "cpus": os.cpu_count(), "round_trip": trips, "pipeline": flow}  # fmt: skip
+    write_results(args.out, results)
     return 0
 
 

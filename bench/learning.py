@@ -6,7 +6,6 @@ pass and writes JSON. Run: `.venv/bin/python bench/learning.py [--world FILE]`."
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import tempfile
@@ -16,6 +15,7 @@ from pathlib import Path
 import msgspec
 import zenoh
 
+from common.benchmarks import write_results
 from common.keys import Keys
 from common.launch import router
 from common.records import TaskEvent
@@ -76,10 +76,7 @@ def main() -> int:
                 subscriber.undeclare()
             finally:
                 session.close()
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results(args.out, results)
     return 0
 
 

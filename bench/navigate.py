@@ -7,11 +7,11 @@ JSON. Run: `.venv/bin/python bench/navigate.py --world office --profiles paper s
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
 
+from common.benchmarks import write_results
 from services.controller.offline import navigate
 from services.controller.profile import PROFILES
 from services.sim.generate import generate_office
@@ -85,10 +85,7 @@ def main() -> int:
                     f"collisions {row['collisions']:4d} {row['decisions_per_s']:6.0f} decisions/s",
                     flush=True,
                 )
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results(args.out, results)
     return 0
 
 

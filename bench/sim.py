@@ -8,11 +8,9 @@ writes JSON. Run: `.venv/bin/python bench/sim.py [--world FILE]`.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import platform
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -23,6 +21,7 @@ import numpy as np
 import pymunk
 
 from common.actions import Action
+from common.benchmarks import latency, write_results
 from common.records import Pose
 from services.sim.laser import Laser, LaserSpec, brute_force_scan
 from services.sim.reachability import free_space
@@ -71,12 +70,7 @@ def timed(calls: list[Callable[[], object]]) -> dict[str, float]:
         start = time.perf_counter_ns()
         call()
         samples.append((time.perf_counter_ns() - start) / 1e6)
-    ordered = sorted(samples)
-    return {
-        "median_ms": statistics.median(samples),
-        "p99_ms": ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))],
-        "samples": len(samples),
-    }
+    return latency(samples)
 
 
 def main() -> int:
@@ -121,10 +115,7 @@ def main() -> int:
         assert isinstance(other, dict)
         print(f"  numba grid is {other['median_ms'] / grid['median_ms']:.0f}x faster than {name}")
     print("goals: scan median <= 2 ms, move-and-scan median <= 4 ms")
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2) + "\n")
-    print(f"wrote {out}")
+    write_results(args.out, results)
     return 0
 
 

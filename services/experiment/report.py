@@ -16,9 +16,9 @@ import itertools
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.collections import LineCollection
 
 from services.experiment.collect import Run
+from services.sim.plot import floor_axes, save_figure
 from services.sim.reachability import PathGraph, free_space
 from services.sim.world import ROBOT_RADIUS, World
 from services.why.profile import load_profile
@@ -88,11 +88,7 @@ def versions() -> dict[str, str]:
 
 
 def plot_paths(world: World, run: Run, legs: list[dict[str, Any]], out: Path) -> None:
-    x0, y0, x1, y1 = world.bounds
-    scale = 12.0 / max(x1 - x0, y1 - y0)
-    fig, ax = plt.subplots(figsize=(max(4.0, (x1 - x0) * scale), max(3.0, (y1 - y0) * scale)))
-    ax.add_collection(LineCollection([((a, b), (c, d)) for a, b, c, d in world.walls],
-                                     colors="black", linewidths=0.5))  # fmt: skip
+    fig, ax = floor_axes(world, linewidth=0.5)
     for leg in legs:
         path = run.paths.get(leg["task"], [])
         if len(path) > 1:
@@ -101,15 +97,10 @@ def plot_paths(world: World, run: Run, legs: list[dict[str, Any]], out: Path) ->
             ax.plot(xs, ys, color=color, lw=0.4, alpha=0.6)
         tx, ty = leg["target"]
         ax.plot(tx, ty, "*", color="tab:green" if leg["outcome"] == "reached" else "tab:red", ms=4)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
     reached = sum(leg["outcome"] == "reached" for leg in legs)
     ax.set_title(f"{world.name}: paths to {len(legs)} targets ({reached} reached: blue; "
                  "given up: red)")  # fmt: skip
-    fig.tight_layout()
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def plot_histograms(run: Run, out: Path) -> None:
@@ -131,9 +122,7 @@ def plot_histograms(run: Run, out: Path) -> None:
             ax.axvline(m, color="tab:red", ls="--", lw=1)
         ax.set_title(label, fontsize=9)
     fig.suptitle("Tier-3 statistics with the paper's interval bounds (red)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
+    save_figure(fig, out, dpi=130)
 
 
 def _pct(value: float) -> str:

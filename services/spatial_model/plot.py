@@ -11,20 +11,18 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.collections import LineCollection
 from matplotlib.patches import Arc, Circle
 
 from common.records import SpatialModel
+from services.sim.plot import floor_axes, save_figure
 from services.sim.world import World, WorldError, default_world, load_world
 from services.spatial_model import store
 
 
 def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
     x0, y0, x1, y1 = world.bounds
-    scale = 12.0 / max(x1 - x0, y1 - y0)
-    fig, ax = plt.subplots(figsize=(max(4.0, (x1 - x0) * scale), max(3.0, (y1 - y0) * scale)))
+    fig, ax = floor_axes(world, linewidth=0.6)
     cell = model.conveyor_cell
     if model.conveyors:
         nx, ny = math.ceil((x1 - x0) / cell), math.ceil((y1 - y0) / cell)
@@ -36,8 +34,6 @@ def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
         shown = ax.imshow(np.ma.masked_equal(grid, 0), origin="lower", cmap="YlOrRd", alpha=0.6,
                           extent=(x0, x0 + nx * cell, y0, y0 + ny * cell))  # fmt: skip
         fig.colorbar(shown, ax=ax, shrink=0.6, label="conveyor count (trails entering the cell)")
-    ax.add_collection(LineCollection([((a, b), (c, d)) for a, b, c, d in world.walls],
-                                     colors="black", linewidths=0.6))  # fmt: skip
     for region in model.regions:
         ax.add_patch(Circle((region.x, region.y), region.r, fill=False, color="tab:green", lw=0.7))
         for e in region.exits:
@@ -54,18 +50,10 @@ def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
     for trail in model.trails:
         ax.plot([m.x for m in trail.markers], [m.y for m in trail.markers], color="tab:blue",
                 lw=1.0, marker="o", ms=2)  # fmt: skip
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
     ax.set_title(f"{world.name}: spatial model revision {model.revision} — {len(model.regions)} "
                  f"regions, {sum(len(r.doors) for r in model.regions)} doors, "
                  f"{len(model.trails)} trails")  # fmt: skip
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, out)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
