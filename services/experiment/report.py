@@ -34,14 +34,15 @@ def _length(points: list[tuple[float, float]]) -> float:
 
 
 def _failure(path: list[tuple[float, float]], target: tuple[float, float]) -> str:
-    """Why a target was given up: close but out of decisions, trapped, or wandering."""
+    """Why a target was given up: out of decisions close to it (within 5 m), trapped (its
+    last quarter of decisions spent within a 15 m box: a room or a dead end), or wandering."""
     if not path:
         return "out of decisions"
-    if math.dist(path[-1], target) < 5.0:
+    if min(math.dist(p, target) for p in path[len(path) // 2 :]) < 5.0:
         return "out of decisions (within 5 m)"
-    tail = np.asarray(path[len(path) // 2 :])
+    tail = np.asarray(path[3 * len(path) // 4 :])
     span = float(np.hypot(*(tail.max(axis=0) - tail.min(axis=0))))
-    return "trapped in a room" if span < 12.0 else "wandering"
+    return "trapped in a room" if span < 15.0 else "wandering"
 
 
 def navigation(world: World, run: Run) -> dict[str, Any]:
