@@ -87,6 +87,11 @@ class ModelIndex:
         inside = np.hypot(self.centres[:, 0] - x, self.centres[:, 1] - y) < self.radii
         return int(np.argmax(inside)) if inside.any() else -1
 
+    def contains(self, region: int, x: float, y: float) -> bool:
+        """Whether (x, y) lies strictly inside the region's circle."""
+        cx, cy = self.centres[region]
+        return bool(np.hypot(x - cx, y - cy) < self.radii[region])
+
     def boundary_gap(self, px: FloatArray, py: FloatArray, region: int) -> FloatArray:
         """|p - C| - r for each point: negative inside the region."""
         cx, cy = self.centres[region]

@@ -73,7 +73,7 @@ class Enter:
         v = np.zeros(len(s.candidates))
         tx, ty = s.target
         for n in index.nbrs[here]:
-            if np.hypot(tx - index.centres[n, 0], ty - index.centres[n, 1]) < index.radii[n]:
+            if index.contains(n, tx, ty):
                 v -= np.abs(index.boundary_gap(s.px, s.py, n))
         return v
 
