@@ -118,10 +118,7 @@ class Unlikely:
         v = np.zeros(len(s.candidates))
         tx, ty = s.target
         for n in index.nbrs[here]:
-            holds_target = (
-                np.hypot(tx - index.centres[n, 0], ty - index.centres[n, 1]) < index.radii[n]
-            )
-            if index.dead_end[n] and not holds_target:
+            if index.dead_end[n] and not index.contains(n, tx, ty):
                 v -= 1.0 / np.maximum(0.1, np.abs(index.boundary_gap(s.px, s.py, n)))
         return v
 
