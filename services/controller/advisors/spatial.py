@@ -21,8 +21,16 @@ def _index(s: Situation) -> ModelIndex | None:
     return s.model if isinstance(s.model, ModelIndex) and s.model.model.regions else None
 
 
-def _regions(s: Situation, index: ModelIndex) -> tuple[int, int]:
-    return index.region_of(s.scan.x, s.scan.y), index.region_of(*s.target)
+def _away(s: Situation) -> tuple[ModelIndex, int, int] | None:
+    """(model, the robot's region, the target's region) when the robot stands in a region
+    that does not hold the target: the case Enter, Exit and Unlikely speak to."""
+    index = _index(s)
+    if index is None:
+        return None
+    here, goal = index.region_of(s.scan.x, s.scan.y), index.region_of(*s.target)
+    if here < 0 or here == goal:
+        return None
+    return index, here, goal
 
 
 @dataclass(frozen=True)
@@ -64,12 +72,10 @@ class Enter:
     turns_only: bool = False
 
     def values(self, s: Situation) -> FloatArray | None:
-        index = _index(s)
-        if index is None:
+        away = _away(s)
+        if away is None or away[2] < 0 or away[0].exit_counts[away[1]] == 0:
             return None
-        here, goal = _regions(s, index)
-        if here < 0 or goal < 0 or here == goal or index.exit_counts[here] == 0:
-            return None
+        index, here, _ = away
         v = np.zeros(len(s.candidates))
         tx, ty = s.target
         for n in index.nbrs[here]:
@@ -86,12 +92,10 @@ class Exit:
     turns_only: bool = False
 
     def values(self, s: Situation) -> FloatArray | None:
-        index = _index(s)
-        if index is None:
+        away = _away(s)
+        if away is None or not away[0].doors[away[1]]:
             return None
-        here, goal = _regions(s, index)
-        if here < 0 or here == goal or not index.doors[here]:
-            return None
+        index, here, _ = away
         distances = np.array(
             [np.abs(index.door_distance(s.px, s.py, d)) for d in index.doors[here]]
         )
@@ -109,12 +113,10 @@ class Unlikely:
     turns_only: bool = False
 
     def values(self, s: Situation) -> FloatArray | None:
-        index = _index(s)
-        if index is None:
+        away = _away(s)
+        if away is None or away[0].exit_counts[away[1]] == 0:
             return None
-        here, goal = _regions(s, index)
-        if here < 0 or here == goal or index.exit_counts[here] == 0:
-            return None
+        index, here, _ = away
         v = np.zeros(len(s.candidates))
         tx, ty = s.target
         for n in index.nbrs[here]:
