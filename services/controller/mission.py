@@ -73,6 +73,17 @@ class Mission:
 
     def step(self, state: SensorState) -> Step:
         """Given the state after the last action, decide the next one (or finish)."""
+        step = self.advance(state)
+        if self.target is None:
+            return step
+        decided = self.decide(state)
+        decided.events = step.events
+        return decided
+
+    def advance(self, state: SensorState) -> Step:
+        """The task bookkeeping alone: targets reached or given up, the next begun, or the
+        mission done. A caller that must wait between targets (for the spatial model a
+        reached target teaches) calls this, waits, then `decide`."""
         step = Step()
         if not self.started and self.target is not None:
             self.started = True
@@ -89,7 +100,12 @@ class Mission:
                 break
         if self.target is None:
             step.events.append(self._event("mission_done", state))
-            return step
+        return step
+
+    def decide(self, state: SensorState) -> Step:
+        """The next decision toward the current target (after `advance`)."""
+        assert self.target is not None, "decide() after the mission is done"
+        step = Step()
         scan = Scan.from_state(state)
         model, revision = self.model()
         decision = self.cycle.decide(scan, self.target, model)

@@ -37,7 +37,7 @@ from common.validation import RecordError
 from common.zenoh_conf import add_zenoh_arguments, client_config
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
-from services.controller.mission import Mission, Step
+from services.controller.mission import Mission
 from services.controller.model_feed import ModelFeed
 from services.controller.perception import Scan
 from services.controller.profile import PROFILES, load_controller_profile, tuned
@@ -331,8 +331,8 @@ def main(args: argparse.Namespace) -> int:
         log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
         while not stop.is_set():
             with core.lock:
-                step = mission.step(state)
-            for event in step.events:
+                events = mission.advance(state).events
+            for event in events:
                 task_pub.put(core.log.append_task(event))
                 if event.kind == "mission_done":
                     log.info("mission done: %d of %d targets reached",
@@ -340,12 +340,12 @@ def main(args: argparse.Namespace) -> int:
                 else:
                     log.info("target %d %s after %d decisions", event.task + 1, event.kind,
                              event.decisions)  # fmt: skip
-            if any(e.kind == "reached" for e in step.events) and not step.done:
-                with core.lock:
-                    feed.await_next()  # learning happens between targets
-                    step = _redecide(mission, step, state)
-            if step.done:
+            if mission.target is None:
                 break
+            if any(e.kind == "reached" for e in events):
+                feed.await_next()  # learning happens between targets: decide with its model
+            with core.lock:
+                step = mission.decide(state)
             assert step.record is not None and step.action is not None
             decision_pub.put(decisions.append_decision(step.record))
             state = _execute(sim, parse_action(step.action), state, stop)
@@ -357,19 +357,6 @@ def main(args: argparse.Namespace) -> int:
     finally:
         close_session(session, workers)
     return 0
-
-
-def _redecide(mission: Mission, step: Step, state: SensorState) -> Step:
-    """The first decision for a new target was made before its model arrived: make it
-    again with the model (the cycle's memory was just reset, so nothing else changes)."""
-    if step.record is None:
-        return step
-    mission.next_decision -= 1
-    mission.task_decisions -= 1
-    mission.cycle.new_target()
-    again = mission.step(state)
-    again.events = step.events + again.events
-    return again
 
 
 def _execute(sim: Sim, action: Action, state: SensorState, stop: threading.Event) -> SensorState:
