@@ -11,7 +11,6 @@ import threading
 from pathlib import Path
 
 import msgspec
-import zenoh
 
 from common.keys import Keys
 from common.records import DecisionRecord, TaskEvent
@@ -28,6 +27,7 @@ from common.service import (
 )
 from common.validation import RecordError
 from common.zenoh_conf import add_zenoh_arguments, client_config
+from services.controller.client import ControllerClient
 from services.spatial_model import store
 from services.spatial_model.keeper import ModelKeeper
 from services.spatial_model.params import load_params
@@ -76,6 +76,9 @@ class SpatialModelCore:
             if missing:
                 for record in fetch(missing[0], missing[-1]):
                     self.keeper.observe_record(record)
+                if self.keeper.recorder.missing(event):
+                    log.warning("could not fetch every missed decision of target %d from the "
+                                "controller", event.task + 1)  # fmt: skip
         with self.changed:
             learned = self.keeper.observe_event(event)
             if learned:
@@ -104,20 +107,6 @@ class SpatialModelCore:
         return Reply(msgspec.msgpack.encode(model), MSGPACK)
 
 
-def _fetcher(session: zenoh.Session, keys: Keys) -> object:
-    def fetch(first: int, last: int) -> list[DecisionRecord]:
-        selector = f"{keys.controller_decisions}?from={first};to={last}"
-        for reply in session.get(selector, timeout=10.0):
-            if reply.ok is not None:
-                return msgspec.msgpack.decode(
-                    reply.ok.payload.to_bytes(), type=list[DecisionRecord]
-                )
-        log.warning("could not fetch decisions %d-%d from the controller", first, last)
-        return []
-
-    return fetch
-
-
 def main(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.INFO,
                         format="%(asctime)s spatial_model %(levelname)s %(message)s")  # fmt: skip
@@ -140,7 +129,7 @@ def main(args: argparse.Namespace) -> int:
     workers: list[threading.Thread] = []
     try:
         publisher = record_publisher(session, keys.spatial_update)
-        fetch = _fetcher(session, keys)
+        fetch = ControllerClient(session, keys).fetch
         subscribers = [
             session.declare_subscriber(
                 keys.controller_decision, lambda s: inbox.put(("decision", s.payload.to_bytes()))),

@@ -11,7 +11,6 @@ import threading
 import time
 
 import msgspec
-import zenoh
 
 from common.keys import Keys
 from common.records import QUESTIONS, Answers, DecisionRecord, ExplainRequest, Explanation
@@ -28,15 +27,15 @@ from common.service import (
     stop_event_on_signals,
     wait_for_liveliness,
 )
-from common.validation import RecordError, convert_record
+from common.validation import RecordError
 from common.zenoh_conf import add_zenoh_arguments, client_config
+from services.controller.client import ControllerClient
 from services.why.answers import explain
 from services.why.explainer import answer_text, answers_for, check_question, profile_named
 from services.why.index import DecisionIndex
 
 log = logging.getLogger("whynav.why")
 FORMATS = ("json", "msgpack", "text")
-FETCH_CHUNK = 1000
 TEXT = "text/plain;charset=utf-8"
 
 
@@ -149,46 +148,7 @@ def _pick(answers: Answers, question: str) -> Answers:
     return Answers(why_not=answers.why_not)
 
 
-class Controller:
-    """What the Why service asks of the controller: evaluations and stored decisions."""
-
-    def __init__(self, session: zenoh.Session, keys: Keys) -> None:
-        self.session = session
-        self.keys = keys
-
-    def evaluate(self, x: float, y: float, theta: float,
-                 target: tuple[float, float] | None) -> DecisionRecord:  # fmt: skip
-        selector = f"{self.keys.controller_evaluate}?x={x};y={y};theta={theta};format=json"
-        if target is not None:
-            selector += f";tx={target[0]};ty={target[1]}"
-        for reply in self.session.get(selector, timeout=10.0):
-            if reply.ok is not None:
-                return convert_record(msgspec.json.decode(reply.ok.payload.to_bytes()))
-            if reply.err is not None:
-                error = msgspec.json.decode(reply.err.payload.to_bytes())
-                raise RecordError(error.get("error", "controller_error"),
-                                  error.get("message", ""), error.get("field"))  # fmt: skip
-        raise RecordError("no_controller", "what_if: the controller did not answer", "question")
-
-    def latest(self) -> DecisionRecord | None:
-        for reply in self.session.get(f"{self.keys.controller_decisions}?id=latest", timeout=5.0):
-            if reply.ok is not None:
-                return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=DecisionRecord)
-        return None
-
-    def fetch(self, first: int, last: int) -> list[DecisionRecord]:
-        out: list[DecisionRecord] = []
-        for start in range(first, last + 1, FETCH_CHUNK):
-            end = min(last, start + FETCH_CHUNK - 1)
-            selector = f"{self.keys.controller_decisions}?from={start};to={end}"
-            for reply in self.session.get(selector, timeout=20.0):
-                if reply.ok is not None:
-                    out += msgspec.msgpack.decode(reply.ok.payload.to_bytes(),
-                                                  type=list[DecisionRecord])  # fmt: skip
-        return out
-
-
-def catch_up(index: DecisionIndex, controller: Controller, run: str, upto: int) -> int:
+def catch_up(index: DecisionIndex, controller: ControllerClient, run: str, upto: int) -> int:
     """Fetch and explain the decisions of `run` up to `upto` that the index lacks."""
     missing = index.missing(run, upto)
     if not missing:
@@ -209,7 +169,7 @@ def main(args: argparse.Namespace) -> int:
     session = open_session(client_config(args.router))
     workers: list[threading.Thread] = []
     try:
-        controller = Controller(session, keys)
+        controller = ControllerClient(session, keys)
         core = WhyCore(index, controller.evaluate)
         publisher = record_publisher(session, keys.why_explanation)
         subscriber = session.declare_subscriber(
