@@ -92,22 +92,30 @@ class DecisionCycle:
     def visited(self) -> np.ndarray:
         return np.asarray(self._visited, dtype=np.float64).reshape(-1, 2)
 
-    def _remember(self, scan: Scan) -> None:
-        pose = (scan.x, scan.y, scan.theta)
+    def _remember(self, pose: tuple[float, float, float]) -> None:
         memory = self.profile.explorer_memory
         if memory == "decision" or (memory == "pose_change" and pose != self._last_pose):
-            self._visited.append((scan.x, scan.y))
+            self._visited.append((pose[0], pose[1]))
         elif memory == "unique":
-            place = (round(scan.x, 2), round(scan.y, 2))
+            place = (round(pose[0], 2), round(pose[1], 2))
             if place not in self._visited:
                 self._visited.append(place)
         self._last_pose = pose
+
+    def _chose(self, action: str) -> None:
+        self.history.append(action)
+        self.rotate_mode = parse_action(action).kind in ("forward", "pause")
+
+    def replay(self, pose: tuple[float, float, float], action: str) -> None:
+        """Take back the memory of a decision made before (a run carried on from its log)."""
+        self._remember(pose)
+        self._chose(action)
 
     def decide(self, scan: Scan, target: tuple[float, float], model: Any = None) -> Decision:
         """Choose the next action toward `target` and remember it."""
         start = time.perf_counter()
         goal = self.tier_two.waypoint(scan, target, model) if self.tier_two else target
-        self._remember(scan)
+        self._remember((scan.x, scan.y, scan.theta))
         kmax = self.geometry.kmax(scan)
         mode: Mode = "turn" if self.rotate_mode else "move"
         mandate = victory(scan, goal, self.geometry, kmax)
@@ -119,8 +127,7 @@ class DecisionCycle:
         else:
             decision = self._vote(scan, goal, mode, kmax, model, timings)
         timings["decide_ms"] = (time.perf_counter() - start) * 1e3
-        self.history.append(decision.action)
-        self.rotate_mode = parse_action(decision.action).kind in ("forward", "pause")
+        self._chose(decision.action)
         return decision
 
     def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,

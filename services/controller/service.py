@@ -279,9 +279,7 @@ def _resume(mission: Mission, decisions: DecisionLog) -> None:
         record = msgspec.msgpack.decode(payload, type=DecisionRecord)
         if record.task == mission.task and record.pose is not None:
             mission.task_decisions += 1
-            mission.cycle.history.append(record.chosen)
-            mission.cycle._visited.append((record.pose[0], record.pose[1]))
-            mission.cycle.rotate_mode = parse_action(record.chosen).kind in ("forward", "pause")
+            mission.cycle.replay(record.pose, record.chosen)
 
 
 def main(args: argparse.Namespace) -> int:

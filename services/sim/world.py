@@ -189,8 +189,8 @@ def parse_world(data: bytes | str | dict[str, Any]) -> World:
 def load_world(path: str | Path) -> World:
     """A world from a file; the names of the shipped worlds (e.g. `office`) work too."""
     path = Path(path)
-    if not path.exists() and path.suffix == "" and shipped_world_path(str(path)) is not None:
-        path = shipped_world_path(str(path))  # type: ignore[assignment]
+    if not path.exists() and path.suffix == "":
+        path = shipped_world_path(str(path)) or path
     try:
         text = path.read_bytes()
     except OSError as e:
