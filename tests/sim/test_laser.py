@@ -10,7 +10,7 @@ import pytest
 from services.sim.generate import generate_office
 from services.sim.laser import Laser, LaserSpec, brute_force_scan
 from services.sim.world import load_world
-from tests.shared_data import shared_dir
+from tests.shared_data import HUNTER_10, shared_file
 
 SQUARE = np.array([[0, 0, 10, 0], [10, 0, 10, 10], [10, 10, 0, 10], [0, 10, 0, 0]], float)
 
@@ -67,7 +67,7 @@ def test_a_thin_wall_is_seen_from_both_sides() -> None:
 @pytest.mark.parametrize("world", ["hunter", "generated"])
 def test_the_grid_caster_agrees_with_brute_force(world: str) -> None:
     if world == "hunter":
-        walls = load_world(shared_dir() / "worlds" / "hunter-10.json").walls
+        walls = load_world(shared_file(*HUNTER_10)).walls
         points = [(25, 20), (30.3, 18.7), (65, 13), (45, 20.5)]
     else:
         w = generate_office(5, 60, 90)

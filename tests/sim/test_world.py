@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from services.sim.world import WorldError, default_world, load_world, parse_world
-from tests.shared_data import shared_dir
+from tests.shared_data import HUNTER_10, shared_file
 
 
 def box() -> dict[str, Any]:
@@ -22,7 +22,7 @@ def box() -> dict[str, Any]:
 
 
 def test_hunter_10_loads() -> None:
-    world = load_world(shared_dir() / "worlds" / "hunter-10.json")
+    world = load_world(shared_file(*HUNTER_10))
     assert len(world.walls) == 4881
     assert len(world.targets("paper230")) == 230
     assert (world.start.x, world.start.y) == (25.0, 20.0)

@@ -1,4 +1,5 @@
-"""The original Why node's test vectors (../shared/spec/why_vectors.jsonl) as DecisionRecords."""
+"""The original Why node's test vectors (tests/data/why_vectors.jsonl, a copy of the team's
+spec/why_vectors.jsonl: the original node's outputs) as DecisionRecords."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from functools import cache
 from typing import Any
 
 from common.records import DecisionRecord
-from tests.shared_data import shared_dir
+from tests.shared_data import DATA
 
 KINDS = {"0": "forward", "1": "right", "2": "left"}
 
@@ -29,7 +30,7 @@ def action_name(key: str) -> str:
 
 @cache
 def vectors() -> list[dict[str, Any]]:
-    path = shared_dir() / "spec" / "why_vectors.jsonl"
+    path = DATA / "why_vectors.jsonl"
     return [json.loads(line) for line in path.read_text("utf-8").splitlines() if line.strip()]
 
 
