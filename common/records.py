@@ -26,6 +26,48 @@ Question = Literal["why", "why_not", "confidence", "what_if", "all"]
 QUESTIONS: Final = ("why", "why_not", "confidence", "what_if", "all")
 
 
+class Waypoint(msgspec.Struct, frozen=True, array_like=True):
+    """A point of a plan, written [x, y, landmark]; `landmark` names what stands there
+    ("doorway", "corner") so that routes can be described, or is empty."""
+
+    x: float
+    y: float
+    landmark: str = ""
+
+
+class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """The tier-2 plan a decision followed: the chosen route, how the planners scored it, and
+    the strongest alternative, so that Why can say why this way and which way."""
+
+    #: Counts the plans of a run, from 1.
+    id: int
+    #: The planner whose candidate won the vote ("distance", "regions", "trails", ...).
+    planner: str
+    #: The route after line-of-sight shortening: neither the robot's position nor the target.
+    waypoints: list[Waypoint] = []
+    #: Index into `waypoints` of the one being pursued; len(waypoints) = the target itself.
+    current: int = 0
+    #: Metres from the robot along the remaining waypoints to the target.
+    length: float = 0.0
+    #: Every voting planner's normalised score in [0, 10] of the chosen plan (lower is better).
+    scores: dict[str, float] = {}
+    #: Every voting planner's raw objective of the chosen plan (its own units).
+    costs: dict[str, float] = {}
+    #: The planner of the strongest alternative: the shortest plan when the chosen one is not
+    #: it, else the runner-up of the vote; None when every candidate was the same route.
+    alternative: str | None = None
+    alternative_scores: dict[str, float] = {}
+    alternative_costs: dict[str, float] = {}
+    alternative_length: float | None = None
+    alternative_waypoints: list[Waypoint] = []
+    #: This decision made the plan (a tier-2 decision), and why: "new_target", "blocked",
+    #: "no_progress" or "budget".
+    replanned: bool = False
+    reason: str = ""
+    #: Time spent planning at this decision (0 when it only followed the plan).
+    planning_ms: float = 0.0
+
+
 class DecisionRecord(
     msgspec.Struct, tag="decision_record", tag_field="type", kw_only=True, omit_defaults=True
 ):
@@ -52,6 +94,8 @@ class DecisionRecord(
     scan: list[float] | None = None
     model_revision: int | None = None
     timings: dict[str, float] = {}
+    #: The tier-2 plan this decision followed (the `plan` controller profile), else None.
+    plan: Plan | None = None
     version: int = SCHEMA_VERSION
 
 

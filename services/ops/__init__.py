@@ -1,0 +1,1 @@
+"""Operating the services: starting, supervising, stopping and inspecting a deployment."""
