@@ -15,8 +15,8 @@ import sys
 import time
 from pathlib import Path
 
+from bench.results import latency, write_results
 from common.actions import parse_action
-from common.benchmarks import latency, write_results
 from services.controller.cycle import DecisionCycle
 from services.controller.offline import navigate
 from services.controller.perception import Scan

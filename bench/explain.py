@@ -19,10 +19,11 @@ from pathlib import Path
 
 import msgspec
 
-from common.benchmarks import latency, write_results
+from bench.results import latency, write_results
 from common.records import DecisionRecord
 from services.why.explainer import answer
 from services.why.profile import PROFILES, load_profile
+from tests.commands import WHYNAV
 
 ADVISORS = ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround", "Access", "Convey",
             "Enter", "Exit", "Trailer", "Unlikely"]  # fmt: skip
@@ -70,13 +71,13 @@ def command_line(records: list[DecisionRecord], profile: str) -> dict[str, float
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "decisions.jsonl"
         path.write_bytes(b"\n".join(encoder.encode(r) for r in records) + b"\n")
-        command = [sys.executable, "-m", "common.cli", "explain", "--records", str(path),
+        command = [*WHYNAV, "explain", "--records", str(path),
                    "--profile", profile]  # fmt: skip
         start = time.perf_counter()
         subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
         elapsed = time.perf_counter() - start
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import common.cli, services.why.explain_cli"],
+        subprocess.run([sys.executable, "-c", "import services.ops.cli, services.why.explain_cli"],
                        check=True)  # fmt: skip
         startup = time.perf_counter() - start
     return {

@@ -16,13 +16,13 @@ from pathlib import Path
 
 import msgspec
 
-from common.benchmarks import latency, write_results
-from common.deploy import down_folder, up
+from bench.results import latency, write_results
 from common.keys import Keys
-from common.launch import free_port, router
 from common.records import TaskEvent
 from common.service import open_session, record_publisher, wait_for_liveliness
 from common.zenoh_conf import client_config
+from services.ops.deploy import down_folder, up
+from services.ops.launch import free_port, router
 from services.sim.world import default_world
 
 

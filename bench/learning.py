@@ -15,12 +15,12 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from common.benchmarks import write_results
+from bench.results import write_results
 from common.keys import Keys
-from common.launch import router
 from common.records import TaskEvent
 from common.service import open_session, wait_for_liveliness
 from common.zenoh_conf import client_config
+from services.ops.launch import router
 from services.sim.world import default_world, load_world
 
 

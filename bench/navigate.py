@@ -11,7 +11,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from common.benchmarks import write_results
+from bench.results import write_results
 from services.controller.offline import navigate
 from services.controller.profile import PROFILES
 from services.sim.generate import generate_office

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pymunk
 
+from bench.results import latency, write_results
 from common.actions import Action
-from common.benchmarks import latency, write_results
 from common.records import Pose
 from services.sim.laser import Laser, LaserSpec, brute_force_scan
 from services.sim.reachability import free_space

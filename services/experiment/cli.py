@@ -8,9 +8,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from common.launch import free_port
 from services.experiment.collect import collect
 from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
+from services.ops.launch import free_port
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
 from services.spatial_model.plot import plot_model

@@ -14,12 +14,12 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from common.deploy import down_folder, up
 from common.keys import Keys
 from common.records import Explanation, TaskEvent
 from common.service import open_session
 from common.zenoh_conf import client_config
 from services.experiment.aggregate import Aggregate
+from services.ops.deploy import down_folder, up
 
 
 class _Pose(msgspec.Struct):

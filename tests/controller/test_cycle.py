@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import msgspec
@@ -18,6 +17,7 @@ from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
 from services.sim.simulator import Simulator
 from services.sim.world import default_world
+from tests.commands import WHYNAV
 from tests.controller.scenes import box, scan_in
 
 PAPER = load_controller_profile("paper")
@@ -98,7 +98,7 @@ def test_records_round_trip_through_json_and_whynav_explain_explains_them(tmp_pa
         assert record.pose is not None and record.target is not None
     path = tmp_path / "decisions.jsonl"
     path.write_text("\n".join(lines) + "\n")
-    done = subprocess.run([sys.executable, "-m", "common.cli", "explain", "--records", str(path)],
+    done = subprocess.run([*WHYNAV, "explain", "--records", str(path)],
                           capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
     assert done.returncode == 0, done.stdout[-2000:]
     answers = [json.loads(x) for x in done.stdout.splitlines()]

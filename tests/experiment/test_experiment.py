@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 from services.sim.generate import OfficeSpec, generate_office
+from tests.commands import WHYNAV
 
 KEYS = {
     "targets": {"total", "reached", "abandoned"},
@@ -23,7 +23,7 @@ def test_an_experiment_writes_its_report(tmp_path: Path) -> None:
     path = tmp_path / "world.json"
     path.write_bytes(world.to_json())
     out = tmp_path / "out"
-    done = subprocess.run([sys.executable, "-m", "common.cli", "experiment", "--world", str(path),
+    done = subprocess.run([*WHYNAV, "experiment", "--world", str(path),
                            "--targets", "default", "--out", str(out), "--seed", "2"],
                           capture_output=True, text=True, timeout=900, check=False)  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]

@@ -1,4 +1,4 @@
-"""Real processes for integration tests (common.launch), plus a client session."""
+"""Real processes for integration tests (services.ops.launch), plus a client session."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from collections.abc import Iterator
 import zenoh
 
 from common.keys import Keys
-from common.launch import STARTUP_TIMEOUT, Processes, free_port, router
 from common.service import open_session, wait_for_liveliness
 from common.zenoh_conf import client_config
+from services.ops.launch import STARTUP_TIMEOUT, Processes, free_port, router
 
 __all__ = ["Processes", "client", "free_port", "router", "wait_alive"]
 

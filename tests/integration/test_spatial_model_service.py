@@ -12,6 +12,7 @@ import pytest
 
 from common.keys import Keys
 from common.records import SpatialModel
+from tests.commands import WHYNAV
 from tests.integration.harness import client, router, wait_alive
 from tests.integration.test_controller_service import Listener, ask, start_controller
 
@@ -88,11 +89,10 @@ def test_a_restarted_learner_carries_on_with_what_it_had(learned: Any) -> None:
 
 def test_model_plot(learned: Any, tmp_path: Path) -> None:
     import subprocess
-    import sys
 
     _, _, _, _, tmp, _ = learned
     out = tmp_path / "model.png"
-    done = subprocess.run([sys.executable, "-m", "common.cli", "model", "plot", "--run",
+    done = subprocess.run([*WHYNAV, "model", "plot", "--run",
                            str(tmp / "model"), "--out", str(out)],
                           capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
     assert done.returncode == 0, done.stderr

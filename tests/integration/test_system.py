@@ -8,7 +8,6 @@ import json
 import math
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -17,13 +16,14 @@ import msgspec
 import pytest
 import zenoh
 
-from common.deploy import _alive, down_folder, up
 from common.keys import Keys
-from common.launch import free_port
 from common.records import DecisionRecord, ExplainRequest, Explanation
 from common.service import MAX_PAYLOAD, open_session
 from common.zenoh_conf import client_config
+from services.ops.deploy import _alive, down_folder, up
+from services.ops.launch import free_port
 from services.sim.world import default_world
+from tests.commands import WHYNAV
 from tests.integration.test_controller_service import Listener, ask
 
 REPO = Path(__file__).resolve().parents[2]
@@ -77,7 +77,7 @@ def test_every_decision_was_explained(system: Any) -> None:
 
 
 def whynav_ask(endpoint: str, robot: str, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "common.cli", "ask", *args, "--router", endpoint,
+    return subprocess.run([*WHYNAV, "ask", *args, "--router", endpoint,
                            "--robot", robot], capture_output=True, text=True, timeout=60,
                           check=False)  # fmt: skip
 
@@ -180,7 +180,7 @@ def test_a_why_service_killed_mid_run_still_explains_every_decision(tmp_path: Pa
         while len(listener.decisions) < 200:
             time.sleep(0.05)
         log = open(folder / "logs" / "why.log", "ab")  # noqa: SIM115
-        command = [sys.executable, "-m", "common.cli", "why", "--router", endpoint, "--robot",
+        command = [*WHYNAV, "why", "--router", endpoint, "--robot",
                    args.robot]  # fmt: skip
         why = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
         try:

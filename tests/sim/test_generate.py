@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +10,7 @@ import pytest
 from services.sim.generate import generate_office
 from services.sim.reachability import free_space
 from services.sim.world import ROBOT_RADIUS, default_world, load_world
+from tests.commands import WHYNAV
 
 SIZES = [(60.0, 90.0), (40.0, 30.0), (90.0, 60.0), (25.0, 14.0)]
 
@@ -50,7 +50,7 @@ def test_too_small_is_refused() -> None:
 def test_generate_and_show_from_the_command_line(tmp_path: Path) -> None:
     out = tmp_path / "floor.json"
     png = tmp_path / "floor.png"
-    command = [sys.executable, "-m", "common.cli", "world"]
+    command = [*WHYNAV, "world"]
     args = ["generate", "--seed", "8", "--size", "60x90", "--out", str(out)]
     done = subprocess.run(
         [*command, *args], capture_output=True, text=True, timeout=120, check=False

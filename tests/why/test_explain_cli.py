@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
 import msgspec
 
+from tests.commands import WHYNAV
 from tests.common.test_records import INTERFACES_EXAMPLE
 from tests.why.test_running_example import running_example
 
 
 def run(*args: str, stdin: bytes | None = None) -> tuple[int, list[dict[str, Any]]]:
     done = subprocess.run(
-        [sys.executable, "-m", "common.cli", "explain", *args],
+        [*WHYNAV, "explain", *args],
         input=stdin,
         capture_output=True,
         check=False,
@@ -92,7 +92,7 @@ def test_stdin_profile_and_alternative() -> None:
 
 def test_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
     done = subprocess.run(
-        [sys.executable, "-m", "common.cli", "explain", "--records", str(tmp_path / "no.jsonl")],
+        [*WHYNAV, "explain", "--records", str(tmp_path / "no.jsonl")],
         capture_output=True,
         check=False,
         timeout=60,

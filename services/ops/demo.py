@@ -12,12 +12,12 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from common.deploy import RUNS, add_up_arguments, down_folder, how_to_ask, up
 from common.keys import Keys
-from common.launch import free_port
 from common.records import Explanation, TaskEvent
 from common.service import open_session
 from common.zenoh_conf import client_config
+from services.ops.deploy import RUNS, add_up_arguments, down_folder, how_to_ask, up
+from services.ops.launch import free_port
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

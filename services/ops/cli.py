@@ -21,11 +21,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ask": ("services.why.ask_cli", "ask the robot why (over Zenoh)"),
     "model": ("services.spatial_model.plot", "draw a learned spatial model"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
-    "router": ("common.router", "the Zenoh router the services join"),
-    "up": ("common.deploy:up", "start the router and the four services in the background"),
-    "down": ("common.deploy:down", "stop what `whynav up` started"),
-    "status": ("common.deploy:status", "say what `whynav up` started and what still runs"),
-    "demo": ("common.demo", "the whole system on the default world, explained live"),
+    "router": ("services.ops.router", "the Zenoh router the services join"),
+    "up": ("services.ops.deploy:up", "start the router and the four services in the background"),
+    "down": ("services.ops.deploy:down", "stop what `whynav up` started"),
+    "status": ("services.ops.deploy:status", "say what `whynav up` started and what still runs"),
+    "demo": ("services.ops.demo", "the whole system on the default world, explained live"),
     "experiment": ("services.experiment.cli", "the paper's evaluation on a world file"),
 }
 

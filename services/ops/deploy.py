@@ -50,7 +50,7 @@ def _alive(pid: int) -> bool:
     except OSError:
         return False
     try:  # a pid of ours, not one the system has given to someone else since
-        return b"common.cli" in Path(f"/proc/{pid}/cmdline").read_bytes()
+        return b"services.ops.cli" in Path(f"/proc/{pid}/cmdline").read_bytes()
     except OSError:
         return False
 
@@ -60,7 +60,7 @@ def _start(folder: Path, name: str, args: list[str]) -> int:
     logs.mkdir(parents=True, exist_ok=True)
     with open(logs / f"{name}.log", "ab") as log:
         process = subprocess.Popen(
-            [sys.executable, "-m", "common.cli", *args], stdout=log, stderr=subprocess.STDOUT,
+            [sys.executable, "-m", "services.ops.cli", *args], stdout=log, stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL, start_new_session=True,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )  # fmt: skip
