@@ -15,14 +15,15 @@ import time
 from pathlib import Path
 
 import msgspec
+import zenoh
 
 from bench.results import latency, write_results
 from common.keys import Keys
 from common.records import TaskEvent
-from common.service import open_session, record_publisher, wait_for_liveliness
-from common.zenoh_conf import client_config
-from services.ops.deploy import down_folder, up
-from services.ops.launch import free_port, router
+from common.shell import wait_for_token
+from services.ops.launch import client, free_port, router
+from services.ops.stack import StackOptions
+from services.ops.watch import watched
 from services.sim.world import default_world
 
 
@@ -55,10 +56,11 @@ def round_trips(queries: int, decisions: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as folder, router(Path(folder)) as (endpoint, processes):
         processes.start("why", "why", "--router", endpoint, "--robot", keys.robot,
                         "--catch-up-wait", "0")  # fmt: skip
-        session = open_session(client_config(endpoint))
-        try:
-            wait_for_liveliness(session, keys.alive("why"), 60.0)
-            publisher = record_publisher(session, keys.controller_decision)
+        with client(endpoint) as session:
+            assert wait_for_token(session, keys.alive("why"), 60.0), processes.log("why")
+            publisher = session.declare_publisher(
+                keys.controller_decision, congestion_control=zenoh.CongestionControl.BLOCK
+            )
             for payload in payloads:
                 publisher.put(payload)
             last = len(payloads)
@@ -80,41 +82,24 @@ def round_trips(queries: int, decisions: int) -> dict[str, float]:
                 assert replies and replies[0].ok is not None
                 if i >= 200:  # warm-up left out
                     samples.append(elapsed)
-        finally:
-            session.close()
     return {**latency(samples), "queries": len(samples), "decisions_indexed": len(payloads)}
 
 
 def pipeline() -> dict[str, float]:
     """Decisions per second of router, sim, spatial model, Why and controller together."""
-    args = argparse.Namespace(
-        port=free_port(), router=None, world=None, targets="default", robot="pipeline", seed=1,
-        first=None, only=None, realtime=False,
-    )  # fmt: skip
+    options = StackOptions(port=free_port(), robot="pipeline")
     events: list[tuple[float, TaskEvent]] = []
-    held: dict[str, object] = {}
-
-    def watch(endpoint: str) -> None:
-        session = open_session(client_config(endpoint))
-        held["session"] = session
-        decoder = msgspec.msgpack.Decoder(TaskEvent)
-        key = Keys(args.robot).controller_task
-        held["sub"] = session.declare_subscriber(
-            key,
-            lambda s: events.append((time.perf_counter(), decoder.decode(s.payload.to_bytes()))),
-        )
-
-    with tempfile.TemporaryDirectory() as folder:
-        status, _, stack = up(args, Path(folder), ready=watch)
-        assert status == 0
-        try:
-            deadline = time.monotonic() + 600
-            while not any(e.kind == "mission_done" for _, e in events):
-                assert time.monotonic() < deadline
-                time.sleep(0.1)
-        finally:
-            down_folder(stack)
-            held["session"].close()  # type: ignore[attr-defined]
+    decoder = msgspec.msgpack.Decoder(TaskEvent)
+    with (
+        tempfile.TemporaryDirectory() as folder,
+        watched(options, Path(folder), {"task": "controller/task"}) as (_, watch),
+    ):
+        deadline = time.monotonic() + 600
+        while not any(e.kind == "mission_done" for _, e in events):
+            assert time.monotonic() < deadline, "the mission did not finish in 600 s"
+            message = watch.take(1.0)
+            if message is not None:
+                events.append((time.perf_counter(), decoder.decode(message[1])))
     first = next(t for t, e in events if e.kind == "started")
     last, _done = next((t, e) for t, e in events if e.kind == "mission_done")
     outcomes = [e for _, e in events if e.kind in ("reached", "abandoned")]

@@ -18,9 +18,7 @@ import zenoh
 from bench.results import write_results
 from common.keys import Keys
 from common.records import TaskEvent
-from common.service import open_session, wait_for_liveliness
-from common.zenoh_conf import client_config
-from services.ops.launch import router
+from services.ops.launch import client, router, wait_alive
 from services.sim.world import default_world, load_world
 
 
@@ -57,10 +55,9 @@ def main() -> int:
             processes.start("sim", "sim", *common, *world_args)
             processes.start("spatial_model", "spatial-model", *common, "--run-dir",
                             str(tmp / "model"))  # fmt: skip
-            session = open_session(client_config(endpoint))
-            try:
+            with client(endpoint) as session:
                 for service in ("sim", "spatial_model"):
-                    wait_for_liveliness(session, keys.alive(service), 60.0)
+                    wait_alive(session, keys, service, processes)
                 subscriber = session.declare_subscriber(keys.controller_task, on_task)
                 for p in range(1, args.passes + 1):
                     done.clear()
@@ -74,8 +71,6 @@ def main() -> int:
                     processes.stop("controller")
                     results[f"pass_{p}"] = _summary(events[first:], len(tour), p)
                 subscriber.undeclare()
-            finally:
-                session.close()
     write_results(args.out, results)
     return 0
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass
+from functools import cache
+from importlib import resources
 
 DEFAULT_ROBOT = "freight"
 SERVICES = ("sim", "controller", "spatial_model", "why")
@@ -76,3 +79,30 @@ class Keys:
 
     def alive(self, service: str) -> str:
         return f"{self.prefix}/alive/{service}"
+
+    def info(self, service: str) -> str:
+        return f"{self.prefix}/{service}/info"
+
+    def full(self, key: str) -> str:
+        """`controller/decision` -> `whynav/<robot>/controller/decision`; a key that already
+        starts with `whynav/` is kept as it is."""
+        key = key.strip().strip("/")
+        return key if key.startswith("whynav/") else f"{self.prefix}/{key}"
+
+
+@dataclass(frozen=True)
+class KeyInfo:
+    """One row of the key table (common/data/keys.toml)."""
+
+    key: str
+    kind: str
+    service: str
+    record: str
+    what: str
+
+
+@cache
+def key_table() -> tuple[KeyInfo, ...]:
+    """What travels on every key, as the docs and `whynav keys` tell it."""
+    text = resources.files("common").joinpath("data/keys.toml").read_text("utf-8")
+    return tuple(KeyInfo(**row) for row in tomllib.loads(text)["key"])

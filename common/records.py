@@ -24,6 +24,17 @@ VETOERS: Final = ("AvoidWalls", "NotOpposite", "AvoidObstacles", "DontGoBack", "
 
 Question = Literal["why", "why_not", "confidence", "what_if", "all"]
 QUESTIONS: Final = ("why", "why_not", "confidence", "what_if", "all")
+#: Other spellings people use for the questions (hyphens, plain words).
+QUESTION_ALIASES: Final = {
+    "why-not": "why_not", "whynot": "why_not", "what-if": "what_if", "whatif": "what_if",
+    "how-sure": "confidence", "how_sure": "confidence", "sure": "confidence",
+}  # fmt: skip
+
+
+def canonical_question(text: str) -> str:
+    """The question's own name for any accepted spelling ("why-not" -> "why_not")."""
+    key = text.strip().lower()
+    return QUESTION_ALIASES.get(key, key)
 
 
 class Waypoint(msgspec.Struct, frozen=True, array_like=True):
@@ -170,6 +181,14 @@ class Explanation(
     answers: Answers
     stats: dict[str, Any] = {}
     elapsed_ms: float | None = None
+    #: What the explained decision was about, so a reader can label it without the record:
+    #: its run, the 0-based task (target) it worked toward, that target, the robot's pose and
+    #: the chosen action ("forward:4").
+    run: str = ""
+    task: int | None = None
+    target: tuple[float, float] | None = None
+    pose: tuple[float, float, float] | None = None
+    action: str | None = None
     version: int = SCHEMA_VERSION
 
 

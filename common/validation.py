@@ -225,3 +225,14 @@ def only_pause_left(record: DecisionRecord) -> bool:
 def offered_actions(record: DecisionRecord) -> list[str]:
     """The decision's whole action set: the candidates tier 3 weighed and the vetoed ones."""
     return [*record.candidates, *(name for name in record.vetoes if name not in record.candidates)]
+
+
+def error_from_reply(payload: bytes, default_code: str) -> RecordError:
+    """Another service's error reply as our own error (its code, message and field), so that
+    errors passed along are never nested JSON strings."""
+    try:
+        reply = msgspec.json.decode(payload, type=ErrorReply)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        text = payload.decode("utf-8", "replace")[:300]
+        return RecordError(default_code, text or "the service gave an empty error")
+    return RecordError(reply.error, reply.message, reply.field)

@@ -4,11 +4,10 @@ decisions (the Why service, the spatial-model learner)."""
 from __future__ import annotations
 
 import msgspec
-import zenoh
 
-from common.keys import Keys
 from common.records import DecisionRecord
-from common.validation import RecordError, convert_record
+from common.shell import Shell
+from common.validation import RecordError, convert_record, error_from_reply
 
 #: Decisions per `controller/decisions` range query (the controller serves at most 5,000).
 FETCH_CHUNK = 1000
@@ -17,26 +16,24 @@ FETCH_CHUNK = 1000
 class ControllerClient:
     """What other services ask of the controller: hypothetical decisions and stored ones."""
 
-    def __init__(self, session: zenoh.Session, keys: Keys) -> None:
-        self.session = session
-        self.keys = keys
+    def __init__(self, shell: Shell) -> None:
+        self.shell = shell
+        self.keys = shell.keys
 
     def evaluate(self, x: float, y: float, theta: float,
                  target: tuple[float, float] | None) -> DecisionRecord:  # fmt: skip
         selector = f"{self.keys.controller_evaluate}?x={x};y={y};theta={theta};format=json"
         if target is not None:
             selector += f";tx={target[0]};ty={target[1]}"
-        for reply in self.session.get(selector, timeout=10.0):
+        for reply in self.shell.get(selector, timeout=10.0):
             if reply.ok is not None:
                 return convert_record(msgspec.json.decode(reply.ok.payload.to_bytes()))
             if reply.err is not None:
-                error = msgspec.json.decode(reply.err.payload.to_bytes())
-                raise RecordError(error.get("error", "controller_error"),
-                                  error.get("message", ""), error.get("field"))  # fmt: skip
+                raise error_from_reply(reply.err.payload.to_bytes(), "controller_error")
         raise RecordError("no_controller", "what_if: the controller did not answer", "question")
 
     def latest(self) -> DecisionRecord | None:
-        for reply in self.session.get(f"{self.keys.controller_decisions}?id=latest", timeout=5.0):
+        for reply in self.shell.get(f"{self.keys.controller_decisions}?id=latest", timeout=5.0):
             if reply.ok is not None:
                 return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=DecisionRecord)
         return None
@@ -47,7 +44,7 @@ class ControllerClient:
         for start in range(first, last + 1, FETCH_CHUNK):
             end = min(last, start + FETCH_CHUNK - 1)
             selector = f"{self.keys.controller_decisions}?from={start};to={end}"
-            for reply in self.session.get(selector, timeout=20.0):
+            for reply in self.shell.get(selector, timeout=20.0):
                 if reply.ok is not None:
                     out += msgspec.msgpack.decode(reply.ok.payload.to_bytes(),
                                                   type=list[DecisionRecord])  # fmt: skip

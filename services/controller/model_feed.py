@@ -9,8 +9,8 @@ import threading
 import msgspec
 import zenoh
 
-from common.keys import Keys
 from common.records import SpatialModel
+from common.shell import Shell
 from services.spatial_model.params import LearningParams
 from services.spatial_model.queries import ModelIndex
 
@@ -20,16 +20,17 @@ log = logging.getLogger("whynav.controller")
 class ModelFeed:
     """Subscribes to `spatial_model/update`; the callback only stores the bytes."""
 
-    def __init__(self, session: zenoh.Session, keys: Keys, wait: float) -> None:
-        self.session = session
-        self.keys = keys
+    def __init__(self, shell: Shell, wait: float) -> None:
+        self.shell = shell
+        self.keys = shell.keys
         self.wait = wait
         self._lock = threading.Lock()
         self._pending: bytes | None = None
         self._index: ModelIndex | None = None
         self._decoder = msgspec.msgpack.Decoder(SpatialModel)
         self._spread = LearningParams().dead_end_spread
-        self._subscriber = session.declare_subscriber(keys.spatial_update, self._on_update)
+        self._subscriber = shell.session.declare_subscriber(self.keys.spatial_update,
+                                                           self._on_update)  # fmt: skip
 
     def _on_update(self, sample: zenoh.Sample) -> None:
         with self._lock:
@@ -58,13 +59,12 @@ class ModelFeed:
         spatial-model service is there; otherwise carry on with the model we have."""
         if self.wait <= 0:
             return
-        alive = self.session.liveliness().get(self.keys.alive("spatial_model"), timeout=0.5)
-        if not any(reply.ok is not None for reply in alive):
+        if not self.shell.alive("spatial_model"):
             return
         _, revision = self.current()
         wanted = (revision or 0) + 1
         selector = f"{self.keys.spatial_model}?min_revision={wanted};timeout={self.wait}"
-        for reply in self.session.get(selector, timeout=self.wait + 2.0):
+        for reply in self.shell.get(selector, timeout=self.wait + 2.0):
             if reply.ok is not None:
                 self._take(reply.ok.payload.to_bytes())
             else:

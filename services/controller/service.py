@@ -15,32 +15,25 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import msgspec
-import zenoh
 
 from common.actions import Action, parse_action
-from common.keys import Keys
-from common.records import ActResult, DecisionRecord, Pose, ResetRequest, SensorState
-from common.service import (
-    JSON,
-    MSGPACK,
-    Reply,
-    Request,
-    close_session,
-    decode_payload,
-    open_session,
-    record_publisher,
-    serve_queries,
-    stop_event_on_signals,
-    wait_for_liveliness,
-)
-from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.exit_codes import NO_ROUTER, OK, USAGE
+from common.records import ActResult, DecisionRecord, Pose, ResetRequest, SensorState, TaskEvent
+from common.requests import JSON, MSGPACK, Reply, Request, decode_payload
+from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.validation import RecordError, error_from_reply
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
 from services.controller.mission import Mission
 from services.controller.model_feed import ModelFeed
 from services.controller.perception import Scan
-from services.controller.profile import PROFILES, load_controller_profile, tuned
+from services.controller.profile import (
+    PROFILES,
+    ControllerProfile,
+    load_controller_profile,
+    tuned,
+)
 from services.controller.targets import TargetsError, parse_targets_file
 from services.sim.laser import LaserSpec
 
@@ -62,7 +55,7 @@ class EvaluateRequest(msgspec.Struct, kw_only=True, omit_defaults=True):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_zenoh_arguments(parser)
+    add_zenoh_arguments(parser, service=True)
     parser.add_argument(
         "--targets", default="default",
         help="a target set of the simulator's world (default: default) or a file of 'x y' lines",
@@ -90,44 +83,41 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 class Sim:
     """The controller's side of the simulator's keys."""
 
-    session: zenoh.Session
-    keys: Keys
+    shell: Shell
     timeout: float
 
     def _get(self, key: str, payload: bytes | None = None) -> bytes:
-        replies = list(self.session.get(key, payload=payload, timeout=self.timeout))
-        for reply in replies:
+        for reply in self.shell.get(key, payload=payload, timeout=self.timeout):
             if reply.ok is not None:
                 return reply.ok.payload.to_bytes()
             if reply.err is not None:
-                raise RecordError("sim_error", reply.err.payload.to_string())
+                raise error_from_reply(reply.err.payload.to_bytes(), "sim_error")
         raise SimGone(key)
 
     def act(self, action: Action) -> ActResult:
-        data = self._get(self.keys.sim_act, msgspec.msgpack.encode(action))
+        data = self._get(self.shell.keys.sim_act, msgspec.msgpack.encode(action))
         return msgspec.msgpack.decode(data, type=ActResult)
 
     def state(self) -> SensorState:
-        return msgspec.msgpack.decode(self._get(self.keys.sim_state), type=SensorState)
+        return msgspec.msgpack.decode(self._get(self.shell.keys.sim_state), type=SensorState)
 
     def reset(self, pose: Pose | None) -> SensorState:
-        data = self._get(self.keys.sim_reset, msgspec.msgpack.encode(ResetRequest(pose=pose)))
-        return msgspec.msgpack.decode(data, type=SensorState)
+        request = msgspec.msgpack.encode(ResetRequest(pose=pose))
+        return msgspec.msgpack.decode(self._get(self.shell.keys.sim_reset, request),
+                                      type=SensorState)  # fmt: skip
 
     def scan(self, pose: Pose) -> SensorState:
-        return msgspec.msgpack.decode(
-            self._get(self.keys.sim_scan, msgspec.msgpack.encode(pose)), type=SensorState
-        )
+        data = self._get(self.shell.keys.sim_scan, msgspec.msgpack.encode(pose))
+        return msgspec.msgpack.decode(data, type=SensorState)
 
     def world(self) -> dict[str, object]:
-        data = msgspec.json.decode(self._get(self.keys.sim_world))
+        data = msgspec.json.decode(self._get(self.shell.keys.sim_world))
         assert isinstance(data, dict)
         return data
 
     def wait(self) -> None:
-        log.info("waiting for the simulator (%s) ...", self.keys.alive("sim"))
-        while not wait_for_liveliness(self.session, self.keys.alive("sim"), 5.0):
-            log.info("still waiting for the simulator (%s)", self.keys.alive("sim"))
+        """Until the simulator is there (or the controller is stopped: Stopped)."""
+        self.shell.wait_for("sim", what="the simulator")
 
 
 class ControllerCore:
@@ -186,7 +176,7 @@ class ControllerCore:
         ask = self._evaluate_request(request)
         with self.lock:
             cycle = copy.deepcopy(self.mission.cycle)
-            target = ask.target or self.mission.target or (ask.pose.x, ask.pose.y)
+            target = ask.target or self.mission.target
         if ask.ranges is not None:
             if len(ask.ranges) < 10 or not all(math.isfinite(r) and r >= 0 for r in ask.ranges):
                 raise RecordError("bad_scan", "ranges: need finite, non-negative ranges", "ranges")
@@ -202,6 +192,13 @@ class ControllerCore:
                 raise RecordError("sim_unavailable", "the simulator is not answering") from None
         else:
             raise RecordError("missing_scan", "ranges: give a scan (no simulator)", "ranges")
+        if target is None:
+            raise RecordError(
+                "no_target",
+                "target: the mission is over and no target was given, so there is nowhere to "
+                "head for; ask with a target (target=X,Y, or whynav ask what-if --target X Y)",
+                "target",
+            )
         decision = cycle.decide(Scan.from_state(state), target)
         record = DecisionRecord(
             decision=0, tier=decision.tier, chosen=decision.action,
@@ -283,84 +280,90 @@ def _resume(mission: Mission, decisions: DecisionLog) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(
-        level=logging.INFO, format="%(asctime)s controller %(levelname)s %(message)s"
-    )
+    configure_logging("controller")
     profile = load_controller_profile(args.profile)
     if args.decision_limit is not None:
         profile = tuned(profile, decision_limit=args.decision_limit)
-    keys = Keys(args.robot)
-    stop = stop_event_on_signals()
-    session = open_session(client_config(args.router))
-    workers: list[threading.Thread] = []
+    options = ZenohOptions.from_args(args)
     try:
-        sim = Sim(session, keys, args.sim_timeout)
-        sim.wait()
+        with Shell("controller", options) as shell:
+            return _serve(shell, args, profile)
+    except NoRouter as e:
+        log.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        log.info("stopped")
+        return OK
+
+
+def _serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) -> int:
+    keys = shell.keys
+    sim = Sim(shell, args.sim_timeout)
+    sim.wait()
+    try:
+        targets = _targets(args, sim)
+    except TargetsError as e:
+        log.error("%s", e)
+        return USAGE
+    decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
+    feed = ModelFeed(shell, args.model_wait)
+    run_id = args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
+    mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run_id,
+                      model=feed.current)  # fmt: skip
+    resumed = bool(decisions.index or decisions.tasks)
+    if resumed:
+        _resume(mission, decisions)
+        log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
+    core = ControllerCore(mission, decisions)
+    decision_pub = shell.publisher(keys.controller_decision)
+    task_pub = shell.publisher(keys.controller_task)
+    shell.serve(keys.controller_evaluate, lambda r: core.evaluate(r, sim))
+    shell.serve(keys.controller_decisions, core.decisions)
+    shell.announce()
+    state = sim.state() if resumed else sim.reset(None)
+    log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
+
+    def drive() -> None:
+        nonlocal state
         try:
-            targets = _targets(args, sim)
-        except TargetsError as e:
-            log.error("%s", e)
-            return 2
-        decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
-        feed = ModelFeed(session, keys, args.model_wait)
-        run_id = (
-            args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
-        )
-        mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run_id,
-                          model=feed.current)  # fmt: skip
-        resumed = bool(decisions.index or decisions.tasks)
-        if resumed:
-            _resume(mission, decisions)
-            log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
-        core = ControllerCore(mission, decisions)
-        decision_pub = record_publisher(session, keys.controller_decision)
-        task_pub = record_publisher(session, keys.controller_task)
-        workers.append(
-            serve_queries(
-                session.declare_queryable(keys.controller_evaluate),
-                lambda r: core.evaluate(r, sim),
-                "controller:evaluate",
-            )
-        )
-        workers.append(serve_queries(session.declare_queryable(keys.controller_decisions),
-                                     core.decisions, "controller:decisions"))  # fmt: skip
-        token = session.liveliness().declare_token(keys.alive("controller"))
-        state = sim.state() if resumed else sim.reset(None)
-        log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
-        while not stop.is_set():
-            with core.lock:
-                events = mission.advance(state).events
-            for event in events:
-                task_pub.put(core.log.append_task(event))
-                if event.kind == "mission_done":
-                    log.info("mission done: %d of %d targets reached",
-                             mission.outcomes.count("reached"), len(targets))  # fmt: skip
-                else:
-                    log.info("target %d %s after %d decisions", event.task + 1, event.kind,
-                             event.decisions)  # fmt: skip
-            if mission.target is None:
-                break
-            if any(e.kind == "reached" for e in events):
-                feed.await_next()  # learning happens between targets: decide with its model
-            with core.lock:
-                step = mission.decide(state)
-            assert step.record is not None and step.action is not None
-            decision_pub.put(decisions.append_decision(step.record))
-            state = _execute(sim, parse_action(step.action), state, stop)
-        if args.linger:
-            stop.wait()
-        token.undeclare()
-        feed.close()
-        decisions.close()
-    finally:
-        close_session(session, workers)
-    return 0
+            while not shell.stop.is_set():
+                with core.lock:
+                    events = mission.advance(state).events
+                for event in events:
+                    task_pub.put(core.log.append_task(event))
+                    _log_event(event, mission, len(targets))
+                if mission.target is None:
+                    break
+                if any(e.kind == "reached" for e in events):
+                    feed.await_next()  # learning happens between targets: decide with its model
+                with core.lock:
+                    step = mission.decide(state)
+                assert step.record is not None and step.action is not None
+                decision_pub.put(decisions.append_decision(step.record))
+                state = _execute(sim, parse_action(step.action), state)
+        finally:
+            if not args.linger:
+                shell.request_stop()
+
+    shell.worker(drive, "controller-drive")
+    shell.run()
+    feed.close()
+    decisions.close()
+    log.info("stopped")
+    return OK
 
 
-def _execute(sim: Sim, action: Action, state: SensorState, stop: threading.Event) -> SensorState:
+def _log_event(event: TaskEvent, mission: Mission, total: int) -> None:
+    if event.kind == "mission_done":
+        log.info("mission done: %d of %d targets reached", mission.outcomes.count("reached"), total)
+    else:
+        log.info("target %d %s after %d decisions", event.task + 1, event.kind, event.decisions)
+
+
+def _execute(sim: Sim, action: Action, state: SensorState) -> SensorState:
     """Carry out an action; if the simulator is gone, pause until it is back, put the
     robot back where this decision was made if it came back fresh, and try again."""
-    while not stop.is_set():
+    while True:
         try:
             return sim.act(action).state
         except SimGone:
@@ -377,4 +380,3 @@ def _execute(sim: Sim, action: Action, state: SensorState, stop: threading.Event
         except SimGone:
             continue
         log.info("the simulator is back; resuming")
-    return state

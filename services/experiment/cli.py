@@ -8,9 +8,11 @@ import shlex
 import sys
 from pathlib import Path
 
+from common.exit_codes import INTERRUPTED, USAGE
 from services.experiment.collect import collect
 from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
-from services.ops.launch import free_port
+from services.ops.deploy import StackError, interrupt_on_sigterm
+from services.ops.stack import StackOptions, free_port
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
 from services.spatial_model.plot import plot_model
@@ -35,20 +37,27 @@ def main(args: argparse.Namespace) -> int:
         targets = world.targets(args.targets)
     except WorldError as e:
         print(f"whynav experiment: {e}", file=sys.stderr)
-        return 2
+        return USAGE
     path = Path(args.world)
     world_file = str(path.resolve()) if path.exists() else str(shipped_world_path(args.world))
     total = min(len(targets), args.first) if args.first else len(targets)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    stack_args = argparse.Namespace(
-        port=free_port(), router=None, world=world_file, targets=args.targets,
-        robot="experiment", seed=args.seed, first=args.first, only=None, realtime=False,
-        profile=args.profile, why_profile=args.why_profile,
+    options = StackOptions(
+        port=free_port(), world=world_file, targets=args.targets, robot="experiment",
+        seed=args.seed, first=args.first, profile=args.profile, why_profile=args.why_profile,
     )  # fmt: skip
     print(f"{world.name}: {total} targets of {args.targets}; starting the system ...",
           file=sys.stderr, flush=True)  # fmt: skip
-    run = collect(stack_args, total, out / "stack", args.timeout)
+    interrupt_on_sigterm()
+    try:
+        run = collect(options, total, out / "stack", args.timeout)
+    except StackError as e:
+        print(f"whynav experiment: {e}", file=sys.stderr)
+        return e.code
+    except KeyboardInterrupt:
+        print("\nwhynav experiment: interrupted; everything was stopped", file=sys.stderr)
+        return INTERRUPTED
     nav = navigation(world, run)
     report = {
         "targets": nav["targets"],
@@ -66,7 +75,8 @@ def main(args: argparse.Namespace) -> int:
     (out / "report.md").write_text(report_md(report, command))
     plot_paths(world, run, nav["legs"], out / "paths.png")
     plot_histograms(run, out / "statistics.png")
-    model, _ = store.load(out / "stack" / "model")
+    assert run.stack is not None
+    model, _ = store.load(run.stack / "model")
     plot_model(world, model, out / "spatial_model.png")
     t = report["targets"]
     print(f"{t['reached']}/{t['total']} targets reached, {report['decisions']['total']} "

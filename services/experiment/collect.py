@@ -3,23 +3,17 @@ it arrives, every pose kept for the paths, every task event, with a progress bar
 
 from __future__ import annotations
 
-import argparse
-import queue
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import msgspec
-import zenoh
 
-from common.keys import Keys
 from common.records import Explanation, TaskEvent
-from common.service import open_session
-from common.zenoh_conf import client_config
 from services.experiment.aggregate import Aggregate
-from services.ops.deploy import down_folder, up
+from services.ops.stack import StackOptions
+from services.ops.watch import watched
 
 
 class _Pose(msgspec.Struct):
@@ -42,15 +36,6 @@ class Run:
     stack: Path | None = None
 
 
-def _enqueue(inbox: queue.Queue[tuple[str, bytes]], kind: str) -> Callable[[zenoh.Sample], None]:
-    """A subscriber callback that only hands the sample over."""
-
-    def put(sample: zenoh.Sample) -> None:
-        inbox.put((kind, sample.payload.to_bytes()))
-
-    return put
-
-
 def _bar(run: Run, total: int, began: float) -> str:
     done = sum(e.kind in ("reached", "abandoned") for e in run.events)
     reached = sum(e.kind == "reached" for e in run.events)
@@ -62,41 +47,29 @@ def _bar(run: Run, total: int, began: float) -> str:
             f"{run.decided} decisions, {rate:.0f}/s, ~{left / 60:.1f} min left ")  # fmt: skip
 
 
-def collect(args: argparse.Namespace, total: int, folder: Path, timeout: float) -> Run:
+TOPICS = {"why": "why/explanation", "task": "controller/task", "decision": "controller/decision"}
+#: How long the last explanations may take to arrive after the mission is done (s).
+DRAIN_TIMEOUT = 30.0
+
+
+def collect(options: StackOptions, total: int, folder: Path, timeout: float) -> Run:
     """Start everything, run the mission, collect, stop everything."""
     run = Run()
-    keys = Keys(args.robot)
-    inbox: queue.Queue[tuple[str, bytes]] = queue.Queue()
-    held: dict[str, object] = {}
-
-    def watch(endpoint: str) -> None:
-        session = open_session(client_config(endpoint))
-        held["session"] = session
-        subs = []
-        for kind, key in (("why", keys.why_explanation), ("task", keys.controller_task),
-                          ("decision", keys.controller_decision)):  # fmt: skip
-            subs.append(session.declare_subscriber(key, _enqueue(inbox, kind)))
-        held["subs"] = subs
-
     began = time.monotonic()
-    status, _, stack = up(args, folder, ready=watch)
-    run.stack = stack
-    if status:
-        raise RuntimeError(f"the system did not start (logs in {stack}/logs)")
     explanation = msgspec.msgpack.Decoder(Explanation)
     task = msgspec.msgpack.Decoder(TaskEvent)
     pose = msgspec.msgpack.Decoder(_Pose)
-    finished_at: float | None = None
-    try:
+    with watched(options, folder, TOPICS) as (stack, watch):
+        run.stack = stack.run_folder
         deadline = began + timeout
+        finished = False
         while time.monotonic() < deadline:
-            if finished_at is not None and (run.explained >= run.decided
-                                            or time.monotonic() > finished_at + 30):  # fmt: skip
+            if finished and run.explained >= run.decided:
                 break
-            try:
-                kind, payload = inbox.get(timeout=0.5)
-            except queue.Empty:
+            message = watch.take(0.5)
+            if message is None:
                 continue
+            kind, payload = message
             if kind == "why":
                 run.aggregate.add(explanation.decode(payload))
                 run.explained += 1
@@ -112,14 +85,8 @@ def collect(args: argparse.Namespace, total: int, folder: Path, timeout: float) 
                     run.paths.setdefault(event.task, []).append((event.pose[0], event.pose[1]))
                     print(_bar(run, total, began), end="", file=sys.stderr, flush=True)
                 if event.kind == "mission_done":
-                    finished_at = time.monotonic()
+                    finished = True
+                    deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
         print(file=sys.stderr)
-    finally:
-        session = held.get("session")
-        if isinstance(session, zenoh.Session):
-            for sub in held.get("subs", []):  # type: ignore[attr-defined]
-                sub.undeclare()
-            session.close()
-        down_folder(stack)
     run.wall_s = time.monotonic() - began
     return run

@@ -10,34 +10,70 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
+
+from common.exit_codes import DESCRIPTIONS, INTERRUPTED, OK
 
 #: subcommand -> (module with add_arguments and main, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "explain": ("services.why.explain_cli", "explain decision records offline (JSON lines out)"),
-    "sim": ("services.sim.service", "the Freight simulator service"),
-    "controller": ("services.controller.service", "the SemaFORR controller service"),
-    "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
-    "why": ("services.why.service", "the Why explanation service"),
-    "ask": ("services.why.ask_cli", "ask the robot why (over Zenoh)"),
-    "model": ("services.spatial_model.plot", "draw a learned spatial model"),
-    "world": ("services.sim.world_cli", "generate or draw worlds"),
-    "router": ("services.ops.router", "the Zenoh router the services join"),
     "up": ("services.ops.deploy:up", "start the router and the four services in the background"),
     "down": ("services.ops.deploy:down", "stop what `whynav up` started"),
     "status": ("services.ops.deploy:status", "say what `whynav up` started and what still runs"),
     "demo": ("services.ops.demo", "the whole system on the default world, explained live"),
+    "ask": ("services.why.ask_cli", "ask the robot why (over Zenoh)"),
+    "explain": ("services.why.explain_cli", "explain decision records offline (JSON lines out)"),
     "experiment": ("services.experiment.cli", "the paper's evaluation on a world file"),
+    "keys": ("services.ops.keys_cli", "every Zenoh key of a robot and what travels on it"),
+    "echo": ("services.ops.echo", "print the records published on a key as JSON lines"),
+    "doctor": ("services.ops.doctor", "check the router, the services and their versions"),
+    "world": ("services.sim.world_cli", "generate, import or draw worlds"),
+    "model": ("services.spatial_model.plot", "draw a learned spatial model"),
+    "sim": ("services.sim.service", "the Freight simulator service"),
+    "controller": ("services.controller.service", "the SemaFORR controller service"),
+    "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
+    "why": ("services.why.service", "the Why explanation service"),
+    "router": ("services.ops.router", "the Zenoh router the services join"),
+    "supervise": ("services.ops.supervisor", "run a deployment's processes (used by up)"),
 }
+
+
+def whynav_version() -> str:
+    try:
+        return version("whynav")
+    except PackageNotFoundError:  # running from a checkout that was never installed
+        return "unknown"
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Every option's default in its help, unless the help already says it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "%(default)" not in text
+            and "default" not in text
+            and action.option_strings
+            and default not in (None, False, argparse.SUPPRESS)
+        ):
+            text += " (default: %(default)s)"
+        return text
+
+
+EPILOG = "exit codes:\n" + "\n".join(f"  {code:3d}  {text}" for code, text in DESCRIPTIONS.items())
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that subcommand's module is imported."""
     parser = argparse.ArgumentParser(
-        prog="whynav", description="A SemaFORR robot navigator that explains its decisions."
-    )
+        prog="whynav", description="A SemaFORR robot navigator that explains its decisions.",
+        formatter_class=HelpFormatter, epilog=EPILOG,
+    )  # fmt: skip
+    parser.add_argument("--version", action="version", version=f"whynav {whynav_version()}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
-        sub = commands.add_parser(name, help=help_text, description=help_text)
+        sub = commands.add_parser(name, help=help_text, description=help_text,
+                                  formatter_class=HelpFormatter, epilog=EPILOG)  # fmt: skip
         if only is None or only == name:
             path, _, job = module_name.partition(":")
             module = importlib.import_module(path)
@@ -50,14 +86,14 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    only = argv[0] if argv and argv[0] in COMMANDS else None
+    only = argv[0] if argv and argv[0] in COMMANDS else "__none__"
     args = build_parser(only).parse_args(argv)
     try:
         status: int = args.run(args)
     except BrokenPipeError:
-        status = 0
+        status = OK
     except KeyboardInterrupt:
-        status = 130
+        status = INTERRUPTED
     return status
 
 

@@ -1,23 +1,32 @@
-"""`whynav demo`: the whole system on the default world, shown decision by decision:
-what the robot does and why, progress over the targets, a summary, and everything stopped."""
+"""`whynav demo`: the whole system on the default world, shown decision by decision as a
+person beside the robot would follow it: which target, what it does (in words), where, which
+tier decided and why, how sure it is; progress over the targets, a summary, and everything
+stopped at the end (or on Ctrl-C / SIGTERM)."""
 
 from __future__ import annotations
 
 import argparse
-import queue
+import shutil
 import statistics
+import sys
+import textwrap
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import msgspec
-import zenoh
 
-from common.keys import Keys
+from common.exit_codes import FAILED, INTERRUPTED, OK
 from common.records import Explanation, TaskEvent
-from common.service import open_session
-from common.zenoh_conf import client_config
-from services.ops.deploy import RUNS, add_up_arguments, down_folder, how_to_ask, up
-from services.ops.launch import free_port
+from services.ops.deploy import StackError, add_up_arguments, how_to_ask, interrupt_on_sigterm
+from services.ops.deploy import options_from as stack_options
+from services.ops.stack import RUNS, StackOptions, free_port
+from services.ops.watch import Watch, watched
+from services.why.profile import load_profile
+
+TOPICS = {"why": "why/explanation", "task": "controller/task"}
+#: How long the last explanations may take to arrive after the mission is done (s).
+DRAIN_TIMEOUT = 15.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,98 +34,157 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.set_defaults(port=0)
     parser.add_argument("--every", type=int, default=1, metavar="K",
                         help="show every K-th decision (default: all)")  # fmt: skip
-    parser.add_argument("--timeout", type=float, default=3600.0, help="give up after S seconds")
+    parser.add_argument("--fast", action="store_true",
+                        help="run the robot at full speed (default: real time, about 1 m/s, "
+                        "so that a person can follow it)")  # fmt: skip
+    parser.add_argument("--timeout", type=float, default=3600.0, metavar="S",
+                        help="give up after S seconds")  # fmt: skip
 
 
-def _line(e: Explanation, target: str) -> str:
-    why = e.answers.why or ""
-    sure = e.answers.confidence or ""
-    return f"#{e.decision:<5d} {target:>12s}  {why}\n{'':20s}{sure}"
+def tier_words(e: Explanation) -> str:
+    """The deciding tier, as a person would say it."""
+    if e.tier == "victory":
+        return "tier 1: I could see the target"
+    if e.tier == "enforcer":
+        return "tier 1: I could see the next point of our route"
+    if e.tier == "tier3" and not e.stats:
+        return "tier 1: walls left only waiting"
+    return "tier 3: my Advisors voted"
+
+
+@dataclass
+class Show:
+    """Prints one decision at a time, wrapped to the terminal."""
+
+    every: int
+    width: int = field(default_factory=lambda: max(40, shutil.get_terminal_size((100, 24))[0]))
+    phrases: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        profile = load_profile("paper")
+        self.phrases = {name: profile.ing(name) for name in profile.actions.names}
+
+    def decision(self, e: Explanation) -> None:
+        if e.decision % self.every:
+            return
+        target = f"target {e.task + 1}" if e.task is not None else "no target"
+        doing = self.phrases.get(e.action or "", e.action or "?")
+        where = ""
+        if e.pose is not None:
+            x, y, theta = e.pose
+            where = f" at ({x:.1f}, {y:.1f}) facing {_degrees(theta)}"
+        head = f"#{e.decision} {target}, {tier_words(e)}: {doing}{where}"
+        print(textwrap.fill(head, self.width, subsequent_indent="    "))
+        for text in (e.answers.why, e.answers.confidence):
+            if text:
+                print(textwrap.fill(text, self.width, initial_indent="    ",
+                                    subsequent_indent="    "))  # fmt: skip
+        sys.stdout.flush()
+
+    def line(self, text: str) -> None:
+        print(textwrap.fill(text, self.width), flush=True)
+
+
+def _degrees(theta: float) -> str:
+    return f"{round((theta * 180 / 3.141592653589793) % 360):d}°"
+
+
+@dataclass
+class Tally:
+    explained: list[Explanation] = field(default_factory=list)
+    events: list[TaskEvent] = field(default_factory=list)
+
+    @property
+    def outcomes(self) -> list[TaskEvent]:
+        return [e for e in self.events if e.kind in ("reached", "abandoned")]
+
+
+def follow(watch: Watch, show: Show, tally: Tally, deadline: float) -> None:
+    """Show every message until the mission is done and its last decision explained."""
+    explanation = msgspec.msgpack.Decoder(Explanation)
+    task = msgspec.msgpack.Decoder(TaskEvent)
+    last: int | None = None  # the mission's last decision, once it is done
+    seen: set[int] = set()
+    while time.monotonic() < deadline:
+        message = watch.take(0.5)
+        if message is None:
+            continue
+        kind, payload = message
+        if kind == "why":
+            e = explanation.decode(payload)
+            tally.explained.append(e)
+            seen.add(e.decision)
+            show.decision(e)
+        else:
+            event = task.decode(payload)
+            tally.events.append(event)
+            _announce(show, event, tally)
+            if event.kind == "mission_done":
+                last = event.decision
+                deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
+        if last is not None and (last == 0 or last in seen):
+            return
+
+
+def _announce(show: Show, event: TaskEvent, tally: Tally) -> None:
+    reached = sum(e.kind == "reached" for e in tally.events)
+    if event.kind == "started":
+        x, y = event.target or (0.0, 0.0)
+        show.line(f"--- target {event.task + 1} at ({x:.1f}, {y:.1f}) ---")
+    elif event.kind in ("reached", "abandoned"):
+        show.line(f"--- target {event.task + 1} {event.kind} after {event.decisions} "
+                  f"decisions ({reached} reached so far) ---")  # fmt: skip
+
+
+def summary(tally: Tally, began: float, logs: Path) -> str:
+    outcomes = tally.outcomes
+    reached = sum(e.kind == "reached" for e in outcomes)
+    times = [e.elapsed_ms for e in tally.explained if e.elapsed_ms is not None]
+    lines = ["", "=== summary ===", f"targets reached: {reached} of {len(outcomes)}",
+             f"decisions: {sum(e.decisions for e in outcomes)} ({len(tally.explained)} "
+             "explained)"]  # fmt: skip
+    if times:
+        lines.append(f"mean explanation time: {statistics.fmean(times):.3f} ms a decision "
+                     "(all three answers; the paper: 2.52 ms)")  # fmt: skip
+    lines.append(f"wall time: {time.monotonic() - began:.1f} s; logs: {logs}")
+    return "\n".join(lines)
+
+
+def demo_options(args: argparse.Namespace) -> StackOptions:
+    options = stack_options(args)
+    first, targets = args.first, args.targets
+    if first is None and targets.isdigit():  # `--targets N` cuts the tour
+        first, targets = int(targets), "default"
+    speed = None if args.fast else (args.speed or 1.0)
+    port = options.port if options.port or options.router else free_port()
+    return StackOptions(**{**options.__dict__, "first": first, "targets": targets,
+                           "speed": speed, "port": port})  # fmt: skip
 
 
 def main(args: argparse.Namespace) -> int:
-    if args.first is None and args.targets.isdigit():  # `--targets N` cuts the tour
-        args.first, args.targets = int(args.targets), "default"
-    args.port = args.port or free_port()
-    folder = RUNS / f"demo-{args.port}"
-    print(f"starting the router and the four services (logs in {folder}/logs) ...", flush=True)
-    keys = Keys(args.robot)
-    inbox: queue.Queue[tuple[str, bytes]] = queue.Queue()
-    held: dict[str, object] = {}
-
-    def watch(endpoint: str) -> None:  # before the controller starts: miss nothing
-        session = open_session(client_config(endpoint))
-        held["session"] = session
-        held["subs"] = [
-            session.declare_subscriber(keys.why_explanation,
-                                       lambda s: inbox.put(("why", s.payload.to_bytes()))),
-            session.declare_subscriber(keys.controller_task,
-                                       lambda s: inbox.put(("task", s.payload.to_bytes()))),
-        ]  # fmt: skip
-
-    status, endpoint, folder = up(args, folder, ready=watch)
-    if status or "session" not in held:
-        return status or 1
-    print("up. Meanwhile, from another terminal:\n" + how_to_ask(endpoint, args.robot) + "\n")
-    session = held["session"]
-    assert isinstance(session, zenoh.Session)
-    subs = held["subs"]
-    assert isinstance(subs, list)
+    interrupt_on_sigterm()
+    options = demo_options(args)
+    show = Show(args.every)
+    tally = Tally()
     began = time.monotonic()
-    explained: list[Explanation] = []
-    events: list[TaskEvent] = []
+    pace = "at full speed" if options.speed is None else f"at {options.speed:g}x real time"
+    show.line(f"starting the router and the four services; the robot will move {pace} ...")
+    logs = RUNS
     try:
-        explanation = msgspec.msgpack.Decoder(Explanation)
-        task = msgspec.msgpack.Decoder(TaskEvent)
-        current = "starting"
-        total = 0
-        deadline = began + args.timeout
-        while time.monotonic() < deadline:
-            try:
-                kind, payload = inbox.get(timeout=1.0)
-            except queue.Empty:
-                continue
-            if kind == "why":
-                e = explanation.decode(payload)
-                explained.append(e)
-                if e.decision % args.every == 0:
-                    print(_line(e, current), flush=True)
-                continue
-            event = task.decode(payload)
-            events.append(event)
-            reached = sum(x.kind == "reached" for x in events)
-            if event.kind == "started":
-                total = max(total, event.task + 1)
-                current = f"target {event.task + 1}"
-                where = event.target or (0.0, 0.0)
-                print(f"--- target {event.task + 1} at ({where[0]:.1f}, {where[1]:.1f}) ---",
-                      flush=True)  # fmt: skip
-            elif event.kind in ("reached", "abandoned"):
-                print(f"--- target {event.task + 1} {event.kind} after {event.decisions} "
-                      f"decisions ({reached} reached so far) ---", flush=True)  # fmt: skip
-            elif event.kind == "mission_done":
-                time.sleep(0.5)  # the last explanations are still on their way
-                while not inbox.empty():
-                    kind, payload = inbox.get()
-                    if kind == "why":
-                        explained.append(explanation.decode(payload))
-                break
-        for sub in subs:
-            sub.undeclare()
+        folder = RUNS / f"demo-{options.port}"
+        with watched(options, folder, TOPICS) as (stack, watch):
+            logs = stack.run_folder / "logs"
+            show.line("up. Meanwhile, from another terminal:")
+            print(how_to_ask(stack.endpoint, options.robot), flush=True)
+            follow(watch, show, tally, began + args.timeout)
+            show.line("stopping everything ...")
+    except StackError as e:
+        print(f"whynav demo: {e}", file=sys.stderr)
+        return e.code
     except KeyboardInterrupt:
-        print("\ninterrupted", flush=True)
-    finally:
-        session.close()
-        print("stopping everything ...", flush=True)
-        down_folder(folder)
-    outcomes = [e for e in events if e.kind in ("reached", "abandoned")]
-    reached = sum(e.kind == "reached" for e in outcomes)
-    times = [e.elapsed_ms for e in explained if e.elapsed_ms is not None]
-    print("\n=== summary ===")
-    print(f"targets reached: {reached} of {len(outcomes)}")
-    print(f"decisions: {sum(e.decisions for e in outcomes)} ({len(explained)} explained)")
-    if times:
-        print(f"mean explanation time: {statistics.fmean(times):.3f} ms a decision "
-              f"(all three answers; the paper: 2.52 ms)")  # fmt: skip
-    print(f"wall time: {time.monotonic() - began:.1f} s; logs: {Path(folder) / 'logs'}")
-    return 0 if outcomes and reached == len(outcomes) else 1
+        print("\ninterrupted; everything was stopped", file=sys.stderr)
+        print(summary(tally, began, logs))
+        return INTERRUPTED
+    print(summary(tally, began, logs))
+    outcomes = tally.outcomes
+    return OK if outcomes and all(e.kind == "reached" for e in outcomes) else FAILED

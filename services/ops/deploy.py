@@ -1,217 +1,431 @@
-"""`whynav up`, `down`, `status` and `demo`: the four services behind one router as
-background processes, pids and logs in a run folder (the deploy scripts wrap these)."""
+"""`whynav up`, `down` and `status`: a deployment as background processes under one
+supervisor (services/ops/supervisor.py), its state in a folder under runs/."""
 
 from __future__ import annotations
 
 import argparse
-import json
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
+from types import FrameType
 
-from common.keys import DEFAULT_ROBOT, Keys
-from common.service import open_session, wait_for_liveliness
-from common.zenoh_conf import client_config
+import msgspec
 
-RUNS = Path("runs")
-SERVICES = ("sim", "spatial_model", "why", "controller")
-COMMANDS = {"sim": "sim", "spatial_model": "spatial-model", "why": "why",
-            "controller": "controller"}  # fmt: skip
+from common.exit_codes import FAILED, IN_USE, INTERRUPTED, OK, TIMEOUT, USAGE
+from common.keys import DEFAULT_ROBOT
+from common.units import positive
+from common.zenoh_conf import DEFAULT_PORT, _endpoint_argument, robot_name
+from services.ops.stack import (
+    RUNS,
+    SERVICES,
+    Folder,
+    StackOptions,
+    deployment_folder,
+    free_port,
+    is_ours,
+    log_tail,
+    make_plan,
+    port_in_use,
+    spawn,
+    stop_pid,
+)
+
+#: How long `up` waits for the whole deployment to be ready (s).
+READY_TIMEOUT = 300.0
+CONTROLLER_PROFILES = ("paper", "spec", "head")
+WHY_PROFILES = ("paper", "semaforr-2021")
+
+
+class StackError(Exception):
+    """The deployment cannot start or did not come up; `code` is the exit code to use."""
+
+    def __init__(self, message: str, code: int = FAILED) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+# ----------------------------------------------------------------------------- arguments
 
 
 def add_up_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--port", type=int, default=7447, help="router port on loopback")
     parser.add_argument(
-        "--router", metavar="ENDPOINT", help="join this router instead of starting one"
+        "--port",
+        type=int,
+        default=DEFAULT_PORT,
+        help="the router's port on loopback; 0 picks a free one (default: %(default)s)",
     )
-    parser.add_argument("--world", help="world file or shipped name (default: office)")
-    parser.add_argument("--targets", default="default", help="target set of the world, or a file")
-    parser.add_argument("--robot", default=DEFAULT_ROBOT)
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--router",
+        metavar="ENDPOINT",
+        type=_endpoint_argument,
+        help="join this router (tcp/HOST:PORT) instead of starting one",
+    )
+    parser.add_argument(
+        "--world",
+        metavar="FILE",
+        help="world file, or the name of a shipped world (default: office)",
+    )
+    parser.add_argument(
+        "--targets",
+        default="default",
+        metavar="SET",
+        help="a target set of the world, or a file of 'x y' lines (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--robot",
+        default=DEFAULT_ROBOT,
+        type=robot_name,
+        help="robot name, the key prefix (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=1,
+        help="seed of the controller's tie-breaking (default: %(default)s)",
+    )
     parser.add_argument("--first", type=int, metavar="N", help="only the first N targets")
-    parser.add_argument("--only", nargs="+", choices=SERVICES, help="start only these services")
-    parser.add_argument("--realtime", action="store_true", help="pace the robot in real time")
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        choices=SERVICES,
+        metavar="SERVICE",
+        help=f"start only these services ({', '.join(SERVICES)})",
+    )
+    parser.add_argument(
+        "--realtime", action="store_true", help="pace the robot in real time (about 1 m/s)"
+    )
+    parser.add_argument(
+        "--speed",
+        type=positive,
+        metavar="FACTOR",
+        help="pace the robot at FACTOR times real time (0.5: half speed); implies --realtime",
+    )
+    parser.add_argument(
+        "--profile",
+        default="paper",
+        choices=CONTROLLER_PROFILES,
+        help="the controller profile (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--why-profile",
+        default="paper",
+        choices=WHY_PROFILES,
+        help="how explanations are worded (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--resume",
+        nargs="?",
+        const="latest",
+        metavar="RUN",
+        help="carry on a run of this deployment (the latest, or RUN) instead of starting a new one",
+    )
 
 
-def run_folder(args: argparse.Namespace) -> Path:
-    if getattr(args, "router", None):
-        name = "".join(c if c.isalnum() else "-" for c in args.router)
-        return RUNS / f"up-{args.robot}-{name}"
-    return RUNS / f"up-{args.port}"
+def options_from(args: argparse.Namespace) -> StackOptions:
+    return StackOptions(
+        port=args.port,
+        router=args.router,
+        world=args.world,
+        targets=args.targets,
+        robot=args.robot,
+        seed=args.seed,
+        first=args.first,
+        only=tuple(args.only) if args.only else None,
+        speed=args.speed or (1.0 if args.realtime else None),
+        profile=args.profile,
+        why_profile=args.why_profile,
+        resume=args.resume,
+    )
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except OSError:
-        return False
-    try:  # a pid of ours, not one the system has given to someone else since
-        return b"services.ops.cli" in Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return False
+# ----------------------------------------------------------------------------- a started stack
 
 
-def _start(folder: Path, name: str, args: list[str]) -> int:
-    logs = folder / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
-    with open(logs / f"{name}.log", "ab") as log:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "services.ops.cli", *args], stdout=log, stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL, start_new_session=True,
-            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )  # fmt: skip
-    return process.pid
+@dataclass
+class Stack:
+    """A deployment seen from whoever started it."""
+
+    folder: Folder
+    options: StackOptions
+    run: str
+    resumed: bool
+    supervisor: subprocess.Popen[bytes]
+
+    @property
+    def endpoint(self) -> str:
+        return self.options.endpoint
+
+    @property
+    def run_folder(self) -> Path:
+        return self.folder.run_folder(self.run)
+
+    def wait_for(self, phase: str, timeout: float = READY_TIMEOUT) -> None:
+        """Until the supervisor reports `phase`; StackError if it fails or dies first."""
+        end = time.monotonic() + timeout
+        while True:
+            state = self.folder.load()
+            if state.get("phase") == phase or (phase == "gate" and state.get("phase") == "ready"):
+                return
+            if state.get("phase") == "failed" or self.supervisor.poll() is not None:
+                message = state.get("message") or log_tail(self.folder.path / "supervisor.log")
+                raise StackError(f"the deployment did not start: {message}")
+            if time.monotonic() > end:
+                raise StackError(
+                    f"the deployment was not {phase} within {timeout:.0f} s "
+                    f"(logs in {self.run_folder / 'logs'})",
+                    TIMEOUT,
+                )
+            time.sleep(0.1)  # polling the supervisor's state file
+
+    def open_gate(self) -> None:
+        """Let an owned supervisor start the controller."""
+        self._tell("go")
+
+    def _tell(self, word: str) -> None:
+        if self.supervisor.stdin is not None:
+            with contextlib.suppress(OSError):
+                self.supervisor.stdin.write(word.encode() + b"\n")
+                self.supervisor.stdin.flush()
+
+    def stop(self, timeout: float = 30.0) -> list[str]:
+        """Stop everything (the supervisor stops its services in order)."""
+        if self.supervisor.stdin is not None:
+            self._tell("stop")
+            with contextlib.suppress(OSError):
+                self.supervisor.stdin.close()
+        if self.supervisor.poll() is None:
+            self.supervisor.send_signal(signal.SIGTERM)
+        try:
+            self.supervisor.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(OSError):
+                os.killpg(self.supervisor.pid, signal.SIGKILL)
+            self.supervisor.wait()
+        return stop_leftovers(self.folder)
 
 
-def _read_state(folder: Path) -> dict[str, object]:
-    path = folder / "state.json"
-    return json.loads(path.read_text()) if path.exists() else {}
-
-
-def up(
-    args: argparse.Namespace, folder: Path | None = None, ready: Callable[[str], None] | None = None
-) -> tuple[int, str, Path]:
-    """Start what is asked, the controller last (after `ready(endpoint)`, so that a watcher
-    can subscribe before the first decision); returns (status, endpoint, run folder)."""
-    folder = folder or run_folder(args)
-    state = _read_state(folder)
-    pids = state.get("pids", {})
-    assert isinstance(pids, dict)
-    running = [n for n, p in pids.items() if _alive(int(p))]
-    if running:
-        print(f"whynav up: {', '.join(running)} already running from {folder}; "
-              f"stop them first (deploy/down.sh --port {args.port})", file=sys.stderr)  # fmt: skip
-        return 1, "", folder
-    folder.mkdir(parents=True, exist_ok=True)
-    started: dict[str, int] = {}
-    if args.router:
-        endpoint = args.router
-    else:
-        endpoint = f"tcp/127.0.0.1:{args.port}"
-        started["router"] = _start(folder, "router", ["router", "--listen", endpoint])
-    common = ["--router", endpoint, "--robot", args.robot]
-    world = ["--world", args.world] if args.world else []
-    plan = {
-        "sim": ["sim", *common, *world, *(["--realtime"] if args.realtime else [])],
-        "spatial_model": ["spatial-model", *common, "--run-dir", str(folder / "model")],
-        "why": ["why", *common, "--profile", getattr(args, "why_profile", "paper")],
-        "controller": ["controller", *common, "--targets", args.targets, "--seed",
-                       str(args.seed), "--run-dir", str(folder / "controller"), "--linger",
-                       "--profile", getattr(args, "profile", "paper"),
-                       *(["--first", str(args.first)] if args.first else [])],
-    }  # fmt: skip
-    keys = Keys(args.robot)
-    wanted = args.only or list(SERVICES)
-    time.sleep(0.3 if "router" in started else 0)
-    session = open_session(client_config(endpoint))
-    try:
-        for group in (
-            [n for n in wanted if n != "controller"],
-            [n for n in wanted if n == "controller"],
-        ):
-            if group == ["controller"] and ready is not None:
-                ready(endpoint)
-            for name in group:
-                started[name] = _start(folder, name, plan[name])
-            state = {"endpoint": endpoint, "robot": args.robot, "port": args.port,
-                     "pids": started, "started": time.time()}  # fmt: skip
-            (folder / "state.json").write_text(json.dumps(state, indent=2))
-            for name in group:
-                if not wait_for_liveliness(session, keys.alive(name), 60.0):
-                    log = (folder / "logs" / f"{name}.log").read_text(errors="replace")[-2000:]
-                    print(f"whynav up: {name} did not come up; its log ends:\n{log}",
-                          file=sys.stderr)  # fmt: skip
-                    down_folder(folder)
-                    return 1, endpoint, folder
-    finally:
-        session.close()
-    return 0, endpoint, folder
-
-
-def how_to_ask(endpoint: str, robot: str) -> str:
-    flags = f"--router {endpoint} --robot {robot}"
-    return "\n".join([
-        f"  .venv/bin/whynav ask why {flags}",
-        f"  .venv/bin/whynav ask why-not \"turn left\" {flags}",
-        f"  .venv/bin/whynav ask confidence --decision 42 {flags}",
-        f"  .venv/bin/whynav ask what-if --x 10 --y 8 --theta 1.57 {flags}",
-        f"  .venv/bin/whynav ask --follow {flags}",
-        f"  any Zenoh client: get whynav/{robot}/why/explain?decision=latest;question=all",
-    ])  # fmt: skip
-
-
-def down_folder(folder: Path) -> list[str]:
-    """Stop the processes a run folder's state names, and only those."""
-    state = _read_state(folder)
-    pids = state.get("pids", {})
-    assert isinstance(pids, dict)
-    order = [n for n in ("controller", "why", "spatial_model", "sim", "router") if n in pids]
+def stop_leftovers(folder: Folder) -> list[str]:
+    """Stop any process the state names that still runs (the supervisor was killed)."""
+    folder.load()
     stopped = []
-    for name in order:
-        pid = int(pids[name])
-        if not _alive(pid):
-            continue
-        os.kill(pid, signal.SIGTERM)
-        deadline = time.monotonic() + 10
-        while _alive(pid) and time.monotonic() < deadline:
-            time.sleep(0.05)
-        if _alive(pid):
-            os.kill(pid, signal.SIGKILL)
-        stopped.append(name)
-    if state:
-        state["pids"] = {}
-        (folder / "state.json").write_text(json.dumps(state, indent=2))
+    for name, pid in folder.pids().items():
+        if is_ours(pid):
+            stop_pid(pid, 3.0)
+            stopped.append(name)
     return stopped
 
 
+def start(options: StackOptions, path: Path, *, owned: bool = False) -> Stack:
+    """Check, pick the run, write the plan, start the supervisor; StackError when the port
+    or folder is taken. Owned: the supervisor waits for `open_gate()` before the controller
+    and stops everything when its owner stops it or goes away."""
+    if options.router is None and options.port == 0:
+        options = StackOptions(**{**options.__dict__, "port": free_port()})
+    folder = Folder(path)
+    folder.load()
+    running = [n for n, pid in folder.pids().items() if is_ours(pid)]
+    if running:
+        raise StackError(
+            f"whynav already runs from {path} ({', '.join(running)}); stop it first with "
+            f"deploy/down.sh {_down_flags(options)}, or use another --port",
+            IN_USE,
+        )
+    if options.router is None and port_in_use(options.port):
+        raise StackError(
+            f"port {options.port} is already in use by another program; choose another with "
+            f"--port (or --port 0 for any free one)",
+            IN_USE,
+        )
+    run, resumed = _pick_run(folder, options.resume)
+    plan = make_plan(options, run, folder.run_folder(run))
+    folder.path.mkdir(parents=True, exist_ok=True)
+    folder.plan_file.write_bytes(msgspec.json.encode(plan))
+    folder.state = {"endpoint": plan.endpoint, "robot": plan.robot, "port": options.port,
+                    "run": run, "run_folder": plan.run_folder, "phase": "starting",
+                    "services": {}, "started": time.time()}  # fmt: skip
+    folder.save()
+    args = ["supervise", "--folder", str(path), *(["--gate", "--owned"] if owned else [])]
+    supervisor = spawn(
+        args, path / "supervisor.log", stdin=subprocess.PIPE if owned else subprocess.DEVNULL
+    )
+    folder.save(supervisor={"pid": supervisor.pid, "started": time.time()})
+    return Stack(folder, options, run, resumed, supervisor)
+
+
+def _pick_run(folder: Folder, resume: str | None) -> tuple[str, bool]:
+    runs = folder.runs()
+    if resume is None:
+        return folder.new_run(), False
+    if not runs:
+        raise StackError(
+            f"there is no run to resume in {folder.path}; start without --resume", USAGE
+        )
+    if resume == "latest":
+        return runs[-1], True
+    if resume not in runs:
+        raise StackError(f"no run {resume!r} in {folder.path}; it has: {', '.join(runs)}", USAGE)
+    return resume, True
+
+
+@contextlib.contextmanager
+def running(
+    options: StackOptions,
+    path: Path,
+    *,
+    before_controller: Callable[[str], None] | None = None,
+    timeout: float = READY_TIMEOUT,
+) -> Iterator[Stack]:
+    """A whole deployment for the length of a `with` block, stopped however the block ends.
+    `before_controller(endpoint)` runs once everything else is up: subscribe there to miss
+    nothing of the mission."""
+    stack = start(options, path, owned=True)
+    try:
+        stack.wait_for("gate", timeout)
+        if before_controller is not None:
+            before_controller(stack.endpoint)
+        stack.open_gate()
+        stack.wait_for("ready", timeout)
+        yield stack
+    finally:
+        stack.stop()
+
+
+def interrupt_on_sigterm() -> None:
+    """SIGTERM (as `timeout` and service managers send) stops a command like Ctrl-C does,
+    so its `finally` blocks stop what it started."""
+
+    def on_term(signum: int, frame: FrameType | None) -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the clean-up is not interrupted again
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
+
+
+# ----------------------------------------------------------------------------- the commands
+
+
+def how_to_ask(endpoint: str, robot: str) -> str:
+    flags = f"--router {endpoint}" + (f" --robot {robot}" if robot != DEFAULT_ROBOT else "")
+    return "\n".join(
+        [
+            f"  .venv/bin/whynav ask why {flags}",
+            f"  .venv/bin/whynav ask why-not 'turn left' {flags}",
+            f"  .venv/bin/whynav ask confidence --decision 42 {flags}",
+            f"  .venv/bin/whynav ask what-if --x 10 --y 8 --theta 90deg {flags}",
+            f"  .venv/bin/whynav ask why --follow {flags}",
+            f"  any Zenoh client: get whynav/{robot}/why/explain?decision=latest;question=all",
+        ]
+    )
+
+
+def _down_flags(options: StackOptions) -> str:
+    if options.router:
+        return f"--router {options.router} --robot {options.robot}"
+    return f"--port {options.port}"
+
+
 def main_up(args: argparse.Namespace) -> int:
-    status, endpoint, folder = up(args)
-    if status == 0:
-        print(f"whynav is up: router {endpoint}, robot {args.robot}, run folder {folder}")
-        print("ask from another terminal:\n" + how_to_ask(endpoint, args.robot))
-        print(f"stop: deploy/down.sh --port {args.port}" + (f" --router {args.router}"
-              if args.router else ""))  # fmt: skip
-    return status
+    options = options_from(args)
+    interrupt_on_sigterm()
+    stack: Stack | None = None
+    try:
+        stack = start(options, deployment_folder(options))
+        options = stack.options
+        verb = "carrying on run" if stack.resumed else "new run"
+        print(f"whynav up: {verb} {stack.run} in {stack.run_folder}", flush=True)
+        stack.wait_for("ready")
+    except StackError as e:
+        print(f"whynav up: {e}", file=sys.stderr)
+        if stack is not None:
+            stack.stop()
+        return e.code
+    except KeyboardInterrupt:
+        print("whynav up: interrupted; stopping what was started", file=sys.stderr)
+        if stack is not None:
+            stack.stop()
+        return INTERRUPTED
+    print(f"whynav is up: router {options.endpoint}, robot {options.robot}")
+    if options.router is None:
+        print("  the router listens on loopback only, without authentication")
+    print("ask from another terminal:\n" + how_to_ask(options.endpoint, options.robot))
+    print(f"status: deploy/status.sh    stop: deploy/down.sh {_down_flags(options)}")
+    return OK
 
 
 def add_down_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--port", type=int, default=7447)
-    parser.add_argument("--router", metavar="ENDPOINT")
-    parser.add_argument("--robot", default=DEFAULT_ROBOT)
+    parser.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help="the port given to up (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--router",
+        metavar="ENDPOINT",
+        type=_endpoint_argument,
+        help="the router given to up, if it joined one",
+    )
+    parser.add_argument(
+        "--robot",
+        default=DEFAULT_ROBOT,
+        type=robot_name,
+        help="the robot given to up (default: %(default)s)",
+    )
 
 
 def main_down(args: argparse.Namespace) -> int:
-    folder = run_folder(args)
-    if not (folder / "state.json").exists():
-        print(f"whynav down: nothing was started from {folder}", file=sys.stderr)
-        return 1
-    stopped = down_folder(folder)
-    print(f"stopped: {', '.join(stopped) or 'nothing was running'} ({folder})")
-    return 0
+    options = StackOptions(port=args.port, router=args.router, robot=args.robot)
+    folder = Folder(deployment_folder(options))
+    if not folder.state_file.exists():
+        print(f"whynav down: nothing was started from {folder.path}", file=sys.stderr)
+        return FAILED
+    folder.load()
+    pids = folder.pids()
+    stopped = []
+    supervisor = pids.pop("supervisor", None)
+    if supervisor is not None and is_ours(supervisor):
+        stop_pid(supervisor, 30.0)
+        stopped = [n for n, pid in pids.items() if not is_ours(pid)]
+    stopped += stop_leftovers(folder)
+    folder.load()
+    if folder.state.get("phase") not in ("stopped", "failed"):
+        folder.save(phase="stopped")
+    names = [n for n in pids if n in stopped] or stopped
+    print(f"stopped: {', '.join(names) or 'nothing was running'} ({folder.path})")
+    return OK
 
 
 def add_status_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--runs", default=str(RUNS), help="where up.sh keeps its run folders")
+    parser.add_argument(
+        "--runs",
+        default=str(RUNS),
+        help="where the deployments keep their folders (default: %(default)s)",
+    )
 
 
 def main_status(args: argparse.Namespace) -> int:
-    folders = sorted(Path(args.runs).glob("up-*"))
     any_running = False
-    for folder in folders:
-        state = _read_state(folder)
-        pids = state.get("pids", {})
-        assert isinstance(pids, dict)
-        if not pids:
+    for path in sorted(Path(args.runs).glob("*/state.json")):
+        folder = Folder(path.parent)
+        state = folder.load()
+        pids = folder.pids()
+        supervisor = pids.pop("supervisor", None)
+        live = {n: is_ours(p) for n, p in pids.items()}
+        if not any(live.values()) and not (supervisor and is_ours(supervisor)):
             continue
-        parts = [f"{n} {'running' if _alive(int(p)) else 'stopped'} (pid {p})"
-                 for n, p in pids.items()]  # fmt: skip
-        any_running |= any(_alive(int(p)) for p in pids.values())
-        print(f"{folder}: router {state.get('endpoint')}, robot {state.get('robot')}")
-        print("  " + "; ".join(parts))
+        any_running = True
+        print(
+            f"{folder.path}: router {state.get('endpoint')}, robot {state.get('robot')}, "
+            f"run {state.get('run')}, {state.get('phase')}"
+        )
+        for name, entry in state.get("services", {}).items():
+            mark = "running" if live.get(name) else entry.get("state", "stopped")
+            restarts = entry.get("restarts", 0)
+            again = f", restarted {restarts} time{'s' * (restarts != 1)}" if restarts else ""
+            print(f"  {name:14s} {mark} (pid {entry.get('pid')}{again})")
     if not any_running:
         print("nothing whynav started is running")
-    return 0
+    return OK

@@ -1,25 +1,24 @@
-"""Starting whynav services as separate processes on this machine: a router on a free
-loopback port and `whynav` subcommands, each with its own log, stopped politely."""
+"""whynav processes on this machine for tests and benchmarks: a router on a free loopback
+port and `whynav` subcommands as child processes, each with its own log, stopped politely."""
 
 from __future__ import annotations
 
 import contextlib
-import os
 import signal
-import socket
 import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
-STARTUP_TIMEOUT = 60.0
+import zenoh
 
+from common.keys import Keys
+from common.shell import open_client, wait_for_token
+from common.zenoh_conf import client_config
+from services.ops.stack import free_port, log_tail, spawn, wait_for_port
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+STARTUP_TIMEOUT = 120.0
+
+__all__ = ["Processes", "client", "free_port", "router", "wait_alive"]
 
 
 class Processes:
@@ -31,13 +30,7 @@ class Processes:
         self.running: dict[str, subprocess.Popen[bytes]] = {}
 
     def start(self, name: str, *args: str) -> subprocess.Popen[bytes]:
-        with open(self.logs / f"{name}.log", "ab") as log:
-            process = subprocess.Popen(
-                [sys.executable, "-m", "services.ops.cli", *args],
-                stdout=log,
-                stderr=subprocess.STDOUT,
-                env={**os.environ, "PYTHONUNBUFFERED": "1"},
-            )
+        process = spawn(list(args), self.logs / f"{name}.log", detached=False)
         self.running[name] = process
         return process
 
@@ -53,7 +46,7 @@ class Processes:
         return int(process.returncode)
 
     def log(self, name: str) -> str:
-        return (self.logs / f"{name}.log").read_text(errors="replace")
+        return log_tail(self.logs / f"{name}.log", 100_000)
 
     def stop_all(self) -> None:
         for name in reversed(list(self.running)):
@@ -66,16 +59,24 @@ def router(logs: Path, port: int | None = None) -> Iterator[tuple[str, Processes
     port = port or free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     processes = Processes(logs)
-    processes.start("router", "router", "--listen", endpoint)
+    started = processes.start("router", "router", "--listen", endpoint)
     try:
-        deadline = time.monotonic() + STARTUP_TIMEOUT
-        while True:
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.1", port)) == 0:
-                    break
-            if time.monotonic() > deadline or processes.running["router"].poll() is not None:
-                raise RuntimeError("the router did not start:\n" + processes.log("router"))
-            time.sleep(0.05)
+        if not wait_for_port(port, STARTUP_TIMEOUT, lambda: started.poll() is None):
+            raise RuntimeError("the router did not start:\n" + processes.log("router"))
         yield endpoint, processes
     finally:
         processes.stop_all()
+
+
+@contextlib.contextmanager
+def client(endpoint: str) -> Iterator[zenoh.Session]:
+    session = open_client(client_config(endpoint), endpoint)
+    try:
+        yield session
+    finally:
+        session.close()
+
+
+def wait_alive(session: zenoh.Session, keys: Keys, service: str, processes: Processes) -> None:
+    if not wait_for_token(session, keys.alive(service), STARTUP_TIMEOUT):
+        raise RuntimeError(f"{service} never came up:\n" + processes.log(service))

@@ -17,21 +17,12 @@ import msgspec
 
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, parse_action
-from common.keys import Keys
+from common.exit_codes import NO_ROUTER, OK, USAGE
 from common.records import Pose, ResetRequest, SensorState
-from common.service import (
-    JSON,
-    Reply,
-    Request,
-    close_session,
-    decode_payload,
-    encode_like,
-    open_session,
-    serve_queries,
-    stop_event_on_signals,
-)
+from common.requests import JSON, Reply, Request, decode_payload, encode_like
+from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import (
     WorldError,
@@ -46,7 +37,7 @@ log = logging.getLogger("whynav.sim")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file or shipped world name (default: office)")
-    add_zenoh_arguments(parser)
+    add_zenoh_arguments(parser, service=True)
     parser.add_argument("--profile", default="paper", help="action table: paper or semaforr-2021")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sensor and motion noise")
     parser.add_argument("--range-noise", type=float, default=0.0, metavar="SD_M")
@@ -54,8 +45,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--turn-noise", type=float, default=0.0, metavar="SD_RAD")
     parser.add_argument("--time-step", type=float, default=0.05, metavar="S")
     parser.add_argument(
-        "--realtime", action="store_true", help="pace actions in wall-clock time for live viewing"
-    )
+        "--realtime", action="store_true",
+        help="pace actions in wall-clock time for live viewing (the same as --speed 1)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--speed", type=float, metavar="FACTOR",
+        help="pace actions at FACTOR simulated seconds per wall-clock second (0.5: half speed)",
+    )  # fmt: skip
 
 
 def _float_parameter(request: Request, name: str) -> float | None:
@@ -109,11 +105,12 @@ class SimService:
     """Owns the simulator; every method runs on a worker thread, never in a callback."""
 
     def __init__(
-        self, sim: Simulator, publish: Callable[[SensorState], None], realtime: bool = False
+        self, sim: Simulator, publish: Callable[[SensorState], None], speed: float | None = None
     ) -> None:
         self.sim = sim
         self.publish = publish
-        self.realtime = realtime
+        #: Simulated seconds per wall-clock second, or None: as fast as it goes.
+        self.speed = speed
         self.lock = threading.Lock()
 
     def act(self, request: Request) -> Reply:
@@ -123,10 +120,10 @@ class SimService:
             before = self.sim.time
             result = self.sim.act(action)
             self.publish(result.state)
-            if self.realtime:
-                wait = (result.time - before) - (time.monotonic() - began)
+            if self.speed is not None:
+                wait = (result.time - before) / self.speed - (time.monotonic() - began)
                 if wait > 0:
-                    time.sleep(wait)
+                    time.sleep(wait)  # pacing the robot, the point of --speed
         return encode_like(request, result)
 
     def reset(self, request: Request) -> Reply:
@@ -165,47 +162,51 @@ class SimService:
 
 
 def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s sim %(levelname)s %(message)s")
+    configure_logging("sim")
     try:
         world = load_world(args.world) if args.world else default_world()
     except WorldError as e:
         log.error("%s", e)
-        return 2
-    for name, value in (("time-step", args.time_step),):
-        if not (math.isfinite(value) and value > 0):
-            log.error("--%s must be a positive number", name)
-            return 2
+        return USAGE
+    if not (math.isfinite(args.time_step) and args.time_step > 0):
+        log.error("--time-step must be a positive number of seconds")
+        return USAGE
+    speed = args.speed if args.speed is not None else (1.0 if args.realtime else None)
+    if speed is not None and not (math.isfinite(speed) and speed > 0):
+        log.error("--speed must be a positive factor (1 = real time)")
+        return USAGE
     config = SimConfig(
         profile=args.profile, time_step=args.time_step, range_noise=args.range_noise,
         motion_noise=args.motion_noise, turn_noise=args.turn_noise, seed=args.seed,
     )  # fmt: skip
-    keys = Keys(args.robot)
-    stop = stop_event_on_signals()
-    session = open_session(client_config(args.router))
-    workers: list[threading.Thread] = []
+    return serve(Simulator(world, config), ZenohOptions.from_args(args), speed=speed)
+
+
+def serve(sim: Simulator, options: ZenohOptions, *, speed: float | None = None) -> int:
+    """Serve the simulator's keys until stopped."""
     try:
-        publisher = session.declare_publisher(keys.sim_state)
-        encoder = msgspec.msgpack.Encoder()
-        service = SimService(
-            Simulator(world, config),
-            publish=lambda state: publisher.put(encoder.encode(state)),
-            realtime=args.realtime,
-        )
-        routes = {
-            keys.sim_act: service.act,
-            keys.sim_reset: service.reset,
-            keys.sim_world: service.world,
-            keys.sim_state: service.current,
-            keys.sim_scan: service.scan,
-        }
-        for key, handler in routes.items():
-            workers.append(serve_queries(session.declare_queryable(key), handler, f"sim:{key}"))
-        token = session.liveliness().declare_token(keys.alive("sim"))
-        service.publish(service.sim.state)
-        log.info("serving %s on %s (world %s)", keys.prefix, args.router, world.name)
-        stop.wait()
-        token.undeclare()
-    finally:  # closing the session undeclares the queryables and ends their workers
-        close_session(session, workers)
+        with Shell("sim", options) as shell:
+            keys = shell.keys
+            publisher = shell.publisher(keys.sim_state, lossless=False)
+            encoder = msgspec.msgpack.Encoder()
+            service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed)
+            routes = {
+                keys.sim_act: service.act,
+                keys.sim_reset: service.reset,
+                keys.sim_world: service.world,
+                keys.sim_state: service.current,
+                keys.sim_scan: service.scan,
+            }
+            for key, handler in routes.items():
+                shell.serve(key, handler)
+            shell.announce()
+            service.publish(sim.state)
+            log.info("serving %s on %s (world %s)", keys.prefix, options.router, sim.world.name)
+            shell.run()
+    except NoRouter as e:
+        log.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        pass
     log.info("stopped")
-    return 0
+    return OK

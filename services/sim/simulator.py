@@ -109,14 +109,17 @@ class Simulator:
         x0, y0, x1, y1 = world.bounds
         if not (x0 <= pose.x <= x1 and y0 <= pose.y <= y1):
             raise RecordError(
-                "bad_pose", f"pose: ({pose.x}, {pose.y}) is outside the world", "pose"
+                "outside_floor",
+                f"pose: ({pose.x:g}, {pose.y:g}) lies outside the floor of {world.name}, which "
+                f"spans x {x0:g} to {x1:g} m and y {y0:g} to {y1:g} m",
+                "pose",
             )
         gap = float(point_segment_distances(pose.x, pose.y, world.walls).min())
         if gap < self.config.radius:
             raise RecordError(
-                "bad_pose",
-                f"pose: ({pose.x}, {pose.y}) is {gap:.3f} m from a wall, inside the robot's "
-                f"radius {self.config.radius} m",
+                "inside_wall",
+                f"pose: ({pose.x:g}, {pose.y:g}) is {gap:.2f} m from a wall; the robot (radius "
+                f"{self.config.radius} m) does not fit there",
                 "pose",
             )
 

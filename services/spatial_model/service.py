@@ -6,27 +6,17 @@ from __future__ import annotations
 
 import argparse
 import logging
-import queue
 import threading
 from pathlib import Path
 
 import msgspec
 
-from common.keys import Keys
+from common.exit_codes import NO_ROUTER, OK, USAGE
 from common.records import DecisionRecord, TaskEvent
-from common.service import (
-    MSGPACK,
-    Reply,
-    Request,
-    close_session,
-    encode_like,
-    open_session,
-    record_publisher,
-    serve_queries,
-    stop_event_on_signals,
-)
+from common.requests import MSGPACK, Reply, Request, encode_like
+from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.controller.client import ControllerClient
 from services.spatial_model import store
 from services.spatial_model.keeper import ModelKeeper
@@ -34,10 +24,13 @@ from services.spatial_model.params import load_params
 
 log = logging.getLogger("whynav.spatial_model")
 MAX_WAIT = 30.0
+#: Messages waiting for the learner at most (a flood is dropped, and missed decisions of a
+#: reached target are fetched from the controller again).
+INBOX_CAPACITY = 20_000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_zenoh_arguments(parser)
+    add_zenoh_arguments(parser, service=True)
     parser.add_argument("--run-dir", default="runs/spatial_model", help="where the model is kept")
     parser.add_argument(
         "--param", action="append", default=[], metavar="NAME=VALUE",
@@ -108,55 +101,49 @@ class SpatialModelCore:
 
 
 def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.INFO,
-                        format="%(asctime)s spatial_model %(levelname)s %(message)s")  # fmt: skip
+    configure_logging("spatial_model")
     try:
         params = load_params().with_overrides(args.param)
     except ValueError as e:
         log.error("%s", e)
-        return 2
+        return USAGE
     folder = Path(args.run_dir)
     model, traces = store.load(folder)
-    keeper = ModelKeeper(params=params, model=model, traces=traces)
-    core = SpatialModelCore(keeper, folder)
+    core = SpatialModelCore(ModelKeeper(params=params, model=model, traces=traces), folder)
     if model.revision:
         log.info("carrying on from revision %d (%d targets learned)", model.revision,
                  len(model.learned))  # fmt: skip
-    keys = Keys(args.robot)
-    stop = stop_event_on_signals()
-    inbox: queue.Queue[tuple[str, bytes] | None] = queue.Queue()
-    session = open_session(client_config(args.router))
-    workers: list[threading.Thread] = []
     try:
-        publisher = record_publisher(session, keys.spatial_update)
-        fetch = ControllerClient(session, keys).fetch
-        subscribers = [
-            session.declare_subscriber(
-                keys.controller_decision, lambda s: inbox.put(("decision", s.payload.to_bytes()))),
-            session.declare_subscriber(
-                keys.controller_task, lambda s: inbox.put(("task", s.payload.to_bytes()))),
-        ]  # fmt: skip
+        with Shell("spatial_model", ZenohOptions.from_args(args)) as shell:
+            serve(shell, core)
+    except NoRouter as e:
+        log.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        pass
+    log.info("stopped")
+    return OK
 
-        def work() -> None:
-            while (item := inbox.get()) is not None:
-                kind, payload = item
-                if kind == "decision":
-                    core.on_decision(payload)
-                elif core.on_event(payload, fetch):
-                    publisher.put(msgspec.msgpack.encode(core.keeper.model))
 
-        learner = threading.Thread(target=work, name="spatial_model-learner", daemon=True)
-        learner.start()
-        workers.append(serve_queries(session.declare_queryable(keys.spatial_model), core.model,
-                                     "spatial_model:model"))  # fmt: skip
-        token = session.liveliness().declare_token(keys.alive("spatial_model"))
-        log.info("serving %s (run folder %s)", keys.prefix, folder)
-        stop.wait()
-        token.undeclare()
-        for subscriber in subscribers:
-            subscriber.undeclare()
-        inbox.put(None)
-        learner.join(timeout=30)
-    finally:
-        close_session(session, workers)
-    return 0
+def serve(shell: Shell, core: SpatialModelCore) -> None:
+    """Learn from the controller's messages and serve the model until stopped."""
+    keys = shell.keys
+    inbox: Inbox[tuple[str, bytes]] = Inbox("spatial_model", INBOX_CAPACITY)
+    publisher = shell.publisher(keys.spatial_update)
+    fetch = ControllerClient(shell).fetch
+    shell.subscribe(keys.controller_decision, inbox, "decision")
+    shell.subscribe(keys.controller_task, inbox, "task")
+
+    def learn() -> None:
+        while (item := inbox.take(shell.stop)) is not None:
+            kind, payload = item
+            if kind == "decision":
+                core.on_decision(payload)
+            elif core.on_event(payload, fetch):
+                publisher.put(msgspec.msgpack.encode(core.keeper.model))
+
+    shell.worker(learn, "spatial_model-learner")
+    shell.serve(keys.spatial_model, core.model, workers=4)
+    shell.announce()
+    log.info("serving %s (run folder %s)", keys.prefix, core.folder)
+    shell.run()

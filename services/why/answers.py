@@ -385,9 +385,13 @@ def resolve_alternative(text: str, profile: Profile) -> str:
     """An alternative named by action ("left:2") or phrase ("bear left", "bearing left")."""
     name = profile.resolve_action(text)
     if name is None:
+        close = profile.suggestions(text)
+        guess = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+        shown = text if len(text) <= 60 else text[:60] + "..."
         raise RecordError(
             "unknown_action",
-            f"alternative: {text!r} names no action of the {profile.name} profile",
+            f"alternative: {shown!r} is not an action I know; {guess}I can be asked about: "
+            f"{', '.join(profile.action_phrases)} (or an action name such as left:2)",
             "alternative",
         )
     return name

@@ -1,98 +1,231 @@
-"""`whynav ask`: the explain query from the terminal, or `--follow` every explanation."""
+"""`whynav ask`: the explain query from the terminal, or `--follow` the explanations live."""
 
 from __future__ import annotations
 
 import argparse
-import json
-import queue
 import sys
+import threading
+import time
+from collections.abc import Iterator
 
 import msgspec
+import zenoh
 
+from common.exit_codes import FAILED, INTERRUPTED, NO_ROUTER, NO_SERVICE, OK, TIMEOUT, USAGE
 from common.keys import Keys
-from common.records import Explanation
-from common.service import open_session, wait_for_liveliness
+from common.records import ErrorReply, Explanation, canonical_question
+from common.shell import Inbox, NoRouter, no_router_message, open_client
+from common.units import angle, finite
 from common.zenoh_conf import add_zenoh_arguments, client_config
 
-QUESTIONS = {"why": "why", "why-not": "why_not", "confidence": "confidence",
-             "what-if": "what_if", "all": "all"}  # fmt: skip
+#: What `ask` accepts (both spellings of the hyphenated ones) -> the query's question.
+QUESTIONS = ("why", "why-not", "confidence", "what-if", "all")
+ACCEPTED = (*QUESTIONS, "why_not", "what_if", "how-sure")
+FOLLOW_CAPACITY = 10_000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("question", nargs="?", choices=list(QUESTIONS), default="all")
-    parser.add_argument("alternative", nargs="?", help="for why-not: an action or a phrase")
-    parser.add_argument("--decision", default="latest", help="a decision id (default: latest)")
-    parser.add_argument("--x", type=float)
-    parser.add_argument("--y", type=float)
-    parser.add_argument("--theta", type=float, default=0.0)
-    parser.add_argument("--target", nargs=2, type=float, metavar=("X", "Y"))
-    parser.add_argument("--profile", default="paper", choices=("paper", "semaforr-2021"))
-    parser.add_argument("--json", action="store_true", help="print the whole JSON reply")
-    parser.add_argument("--follow", action="store_true", help="print every explanation as it comes")
-    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for Why")
+    parser.description = (
+        "Ask the robot about its decisions. why: why it did that; why-not ALTERNATIVE: why not "
+        "something else (an action such as left:2, or plain words: 'turn left', 'stop', 'go "
+        "straight'); confidence: how sure it is; what-if --x --y [--theta]: what it would do "
+        "there; all: everything about one decision."
+    )
+    parser.add_argument(
+        "question",
+        nargs="?",
+        default="all",
+        metavar="QUESTION",
+        help=f"one of {', '.join(QUESTIONS)} (default: %(default)s)",
+    )
+    parser.add_argument(
+        "words",
+        nargs="*",
+        metavar="ALTERNATIVE",
+        help="for why-not: the alternative, in words or as an action name",
+    )
+    parser.add_argument(
+        "--decision",
+        default="latest",
+        metavar="ID",
+        help="which decision: an id, or latest (default: %(default)s)",
+    )
+    parser.add_argument("--x", type=finite, metavar="M", help="what-if: x of the pose (m)")
+    parser.add_argument("--y", type=finite, metavar="M", help="what-if: y of the pose (m)")
+    parser.add_argument(
+        "--theta",
+        type=angle,
+        default=0.0,
+        metavar="ANGLE",
+        help="what-if: heading, radians counter-clockwise from +x, or degrees as 90deg "
+        "(default: %(default)s)",
+    )
+    parser.add_argument(
+        "--target",
+        nargs=2,
+        type=finite,
+        metavar=("X", "Y"),
+        help="what-if: the target to head for (m; default: the current one)",
+    )
+    parser.add_argument(
+        "--profile",
+        default="paper",
+        choices=("paper", "semaforr-2021"),
+        help="how to word the answers (default: %(default)s)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the whole reply as JSON")
+    parser.add_argument(
+        "--follow",
+        action="store_true",
+        help="print the answer to QUESTION for every decision as it is made",
+    )
+    parser.add_argument(
+        "--timeout",
+        type=finite,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the Why service (default: %(default)s)",
+    )
     add_zenoh_arguments(parser)
 
 
-def _selector(args: argparse.Namespace, keys: Keys) -> str:
-    params = [f"question={QUESTIONS[args.question]}", f"profile={args.profile}", "format=json"]
-    if args.question == "what-if":
-        if args.x is None or args.y is None:
-            raise SystemExit("whynav ask what-if: give --x and --y (and --theta)")
+class AskError(Exception):
+    """A mistake in the command line, said plainly; exits with USAGE."""
+
+
+def question_of(args: argparse.Namespace) -> tuple[str, str | None]:
+    """The query's question and the alternative, or AskError for words that don't fit."""
+    if args.question.lower() not in ACCEPTED:
+        raise AskError(f"{args.question!r} is not a question; ask one of {', '.join(QUESTIONS)}")
+    question = canonical_question(args.question)
+    alternative = " ".join(args.words).strip() or None
+    if alternative is not None and question != "why_not":
+        raise AskError(
+            f"unexpected words after {args.question}: {alternative!r} (only why-not "
+            "takes an alternative: whynav ask why-not 'turn left')"
+        )
+    if question == "what_if" and (args.x is None or args.y is None):
+        raise AskError("what-if needs a pose: give --x and --y in metres (and --theta)")
+    if question != "what_if" and (args.x is not None or args.y is not None):
+        raise AskError("--x/--y/--theta/--target are for what-if only")
+    return question, alternative
+
+
+def selector(args: argparse.Namespace, keys: Keys, question: str, alternative: str | None) -> str:
+    params = [f"question={question}", f"profile={args.profile}", "format=json"]
+    if question == "what_if":
         params += [f"x={args.x}", f"y={args.y}", f"theta={args.theta}"]
         if args.target:
             params.append(f"target={args.target[0]},{args.target[1]}")
     else:
         params.append(f"decision={args.decision}")
-    if args.alternative:
-        params.append(f"alternative={args.alternative}")
+    if alternative:
+        params.append(f"alternative={alternative.replace(';', ' ')}")
     return f"{keys.why_explain}?{';'.join(params)}"
 
 
-def _show(explanation: Explanation, as_json: bool) -> None:
-    if as_json:
-        print(msgspec.json.encode(explanation).decode(), flush=True)
-        return
-    a = explanation.answers
-    head = f"decision {explanation.decision}" if explanation.decision else "what if"
-    print(f"[{head}, {explanation.tier}]")
-    for label, text in (("why", a.why), ("what if", a.what_if), ("how sure", a.confidence)):
-        if text:
-            print(f"  {label}: {text}")
-    for line in a.why_not or ():
-        print(f"  why not {line.action}: {line.text}")
-    sys.stdout.flush()
+def lines_of(e: Explanation, question: str, alternative: str | None = None) -> Iterator[str]:
+    """The answer to `question` about one explanation, as lines for a person."""
+    if e.decision:
+        about = f"decision {e.decision}"
+        if e.task is not None:
+            about += f", target {e.task + 1}"
+    else:
+        about = "what if"
+    yield f"[{about}, {e.tier}]"
+    a = e.answers
+    if question in ("why", "all") and a.why:
+        yield f"  why: {a.why}"
+    if question == "what_if" and a.what_if:
+        yield f"  what if: {a.what_if}"
+    if question in ("confidence", "all", "what_if") and a.confidence:
+        yield f"  how sure: {a.confidence}"
+    if question in ("why_not", "all"):
+        for line in a.why_not or ():
+            if alternative is None or line.action == alternative:
+                yield f"  why not {line.action}: {line.text}"
 
 
 def main(args: argparse.Namespace) -> int:
-    keys = Keys(args.robot)
-    session = open_session(client_config(args.router))
     try:
-        if not wait_for_liveliness(session, keys.alive("why"), args.timeout):
-            print(f"whynav ask: no Why service at {keys.alive('why')} (router {args.router}); "
-                  "is deploy/up.sh running?", file=sys.stderr)  # fmt: skip
-            return 2
-        if args.follow:
-            inbox: queue.Queue[bytes] = queue.Queue()
-            subscriber = session.declare_subscriber(
-                keys.why_explanation, lambda s: inbox.put(s.payload.to_bytes())
+        question, alternative = question_of(args)
+    except AskError as e:
+        print(f"whynav ask: {e}", file=sys.stderr)
+        return USAGE
+    keys = Keys(args.robot)
+    try:
+        session = open_client(client_config(args.router), args.router)
+    except NoRouter:
+        print(f"whynav ask: {no_router_message(args.router)}", file=sys.stderr)
+        return NO_ROUTER
+    try:
+        if not _why_is_there(session, keys, args.timeout):
+            print(
+                f"whynav ask: the Why service is not running (no {keys.alive('why')} at "
+                f"{args.router}); start everything with deploy/up.sh, or check --robot",
+                file=sys.stderr,
             )
-            decoder = msgspec.msgpack.Decoder(Explanation)
-            try:
-                while True:
-                    _show(decoder.decode(inbox.get()), args.json)
-            except KeyboardInterrupt:
-                return 0
-            finally:
-                subscriber.undeclare()
-        for reply in session.get(_selector(args, keys), timeout=args.timeout + 10):
-            if reply.ok is not None:
-                _show(msgspec.json.decode(reply.ok.payload.to_bytes(), type=Explanation), args.json)
-                return 0
-            if reply.err is not None:
-                error = json.loads(reply.err.payload.to_bytes())
-                print(f"whynav ask: {error.get('error')}: {error.get('message')}", file=sys.stderr)
-                return 1
-        print("whynav ask: no reply", file=sys.stderr)
-        return 1
+            return NO_SERVICE
+        if args.follow:
+            return _follow(session, keys, question, args.json)
+        return _ask(session, selector(args, keys, question, alternative), question, args)
+    except KeyboardInterrupt:
+        return INTERRUPTED
     finally:
         session.close()
+
+
+def _why_is_there(session: zenoh.Session, keys: Keys, timeout: float) -> bool:
+    """Wait (up to `timeout` s) for the Why service's liveliness token."""
+    deadline = time.monotonic() + timeout
+    while True:
+        replies = session.liveliness().get(keys.alive("why"), timeout=min(1.0, timeout))
+        if any(reply.ok is not None for reply in replies):
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.2)  # a poll interval between liveliness queries, not a synchronisation
+
+
+def _ask(session: zenoh.Session, query: str, question: str, args: argparse.Namespace) -> int:
+    for reply in session.get(query, timeout=args.timeout + 10):
+        if reply.ok is not None:
+            data = reply.ok.payload.to_bytes()
+            if args.json:
+                print(data.decode())
+                return OK
+            explanation = msgspec.json.decode(data, type=Explanation)
+            print("\n".join(lines_of(explanation, question)), flush=True)
+            return OK
+        if reply.err is not None:
+            print(f"whynav ask: {_error_text(reply.err.payload.to_bytes())}", file=sys.stderr)
+            return FAILED
+    print(f"whynav ask: no answer within {args.timeout + 10:.0f} s", file=sys.stderr)
+    return TIMEOUT
+
+
+def _error_text(payload: bytes) -> str:
+    try:
+        error = msgspec.json.decode(payload, type=ErrorReply)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        return payload.decode("utf-8", "replace")[:300]
+    return error.message
+
+
+def _follow(session: zenoh.Session, keys: Keys, question: str, as_json: bool) -> int:
+    inbox: Inbox[bytes] = Inbox("ask", FOLLOW_CAPACITY)
+    subscriber = session.declare_subscriber(
+        keys.why_explanation, lambda s: inbox.offer(s.payload.to_bytes())
+    )
+    decoder = msgspec.msgpack.Decoder(Explanation)
+    never = threading.Event()
+    try:
+        while (payload := inbox.take(never)) is not None:
+            explanation = decoder.decode(payload)
+            if as_json:
+                print(msgspec.json.encode(explanation).decode(), flush=True)
+            else:
+                print("\n".join(lines_of(explanation, question)), flush=True)
+    finally:
+        subscriber.undeclare()
+    return OK

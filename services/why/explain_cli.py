@@ -9,7 +9,7 @@ from typing import IO, Any
 
 import msgspec
 
-from common.records import Answers
+from common.records import Answers, canonical_question
 from common.validation import RecordError, decode_record_json
 from services.why.explainer import OFFLINE_QUESTIONS, answer, check_question, profile_named
 from services.why.profile import DEFAULT_PROFILE, PROFILES
@@ -47,7 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--records", metavar="FILE", help="decision records, one JSON object a line; - = stdin"
     )
     parser.add_argument("--profile", default=DEFAULT_PROFILE, choices=PROFILES)
-    parser.add_argument("--question", default="all", choices=OFFLINE_QUESTIONS)
+    parser.add_argument(
+        "--question", default="all", type=canonical_question, choices=OFFLINE_QUESTIONS,
+        help="why, why_not (or why-not), confidence, or all (default: %(default)s)",
+    )  # fmt: skip
     parser.add_argument(
         "--alternative",
         metavar="ACTION",
@@ -64,7 +67,7 @@ def explain_lines(
     """(ok, encoded JSON line) for each numbered input record, in input order."""
     encoder = msgspec.json.Encoder()
     profile = profile_named(profile_name)
-    check_question(question)
+    question = check_question(question)
     for number, data in chunks:
         try:
             record = decode_record_json(data)

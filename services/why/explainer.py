@@ -5,7 +5,9 @@ Shared by `whynav explain` and the Why service so that both answer alike.
 
 from __future__ import annotations
 
-from common.records import Answers, DecisionRecord
+from typing import Any
+
+from common.records import Answers, DecisionRecord, Explanation, canonical_question
 from common.validation import RecordError
 from services.why.answers import Explained, explain, why_not_one
 from services.why.profile import PROFILES, Profile, load_profile
@@ -26,6 +28,8 @@ def profile_named(name: str) -> Profile:
 
 
 def check_question(question: str, allowed: tuple[str, ...] = OFFLINE_QUESTIONS) -> str:
+    """The question's own name ("why-not" is "why_not"), or an error naming the field."""
+    question = canonical_question(question)
     if question not in allowed:
         raise RecordError(
             "unknown_question",
@@ -68,3 +72,23 @@ def answer_text(answers: Answers) -> str:
     parts = [p for p in (answers.why, answers.confidence) if p]
     parts += [line.text for line in answers.why_not or ()]
     return " ".join(parts) if len(parts) != 1 else parts[0]
+
+
+def explanation_of(
+    record: DecisionRecord,
+    question: str,
+    profile: str,
+    tier: str,
+    answers: Answers,
+    stats: dict[str, Any],
+    *,
+    text: str | None = None,
+    elapsed_ms: float | None = None,
+) -> Explanation:
+    """The one way an Explanation is made: the answers with what the decision was about."""
+    return Explanation(
+        decision=record.decision, question=question, profile=profile, tier=tier,
+        text=answer_text(answers) if text is None else text, answers=answers, stats=stats,
+        elapsed_ms=elapsed_ms, run=record.run, task=record.task, target=record.target,
+        pose=record.pose, action=record.chosen,
+    )  # fmt: skip

@@ -12,7 +12,7 @@ import msgspec
 from common.records import Answers, DecisionRecord, Explanation
 from common.validation import RecordError
 from services.why.answers import Explained, explain
-from services.why.explainer import answer_text
+from services.why.explainer import explanation_of
 from services.why.profile import DEFAULT_PROFILE, load_profile
 
 
@@ -21,11 +21,8 @@ def full_explanation(
 ) -> Explanation:
     answers = Answers(why=explained.why, confidence=explained.confidence,
                       why_not=list(explained.why_not))  # fmt: skip
-    return Explanation(
-        decision=record.decision, question="all", profile=explained.profile,
-        tier=explained.tier, text=answer_text(answers), answers=answers, stats=explained.stats,
-        elapsed_ms=elapsed_ms,
-    )  # fmt: skip
+    return explanation_of(record, "all", explained.profile, explained.tier, answers,
+                          explained.stats, elapsed_ms=elapsed_ms)  # fmt: skip
 
 
 @dataclass
@@ -56,6 +53,8 @@ class DecisionIndex:
         except RecordError:
             result = None  # an unexplainable record is still stored; asking names the field
         with self.lock:
+            if key in self.records:  # the other worker got there first
+                return None
             self.records[key] = slim
             if result is not None:
                 self.explained[key] = result
@@ -81,9 +80,16 @@ class DecisionIndex:
             except (TypeError, ValueError):
                 raise RecordError("bad_decision", f"decision: {decision!r} is not an id or "
                                   "'latest'", "decision") from None  # fmt: skip
-            record = self.records.get((self.latest[0], ident))
+            run = self.latest[0]
+            record = self.records.get((run, ident))
+            held = [i for r, i in self.records if r == run] if record is None else []
         if record is None:
-            raise RecordError("unknown_decision", f"decision: no decision {ident}", "decision")
+            span = f"decisions {min(held)} to {max(held)}" if held else "no decisions"
+            raise RecordError(
+                "unknown_decision",
+                f"decision: there is no decision {ident}; I hold {span} of run {run}",
+                "decision",
+            )
         return record
 
     def explanation(self, record: DecisionRecord) -> Explanation | None:

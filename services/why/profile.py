@@ -7,6 +7,7 @@ data, so wording and thresholds change without touching code.
 from __future__ import annotations
 
 import bisect
+import difflib
 import tomllib
 from dataclasses import dataclass, field
 from functools import cache
@@ -120,17 +121,48 @@ class Profile:
         return found
 
     def resolve_action(self, text: str) -> str | None:
-        """An action named by its name ("left:2") or a phrase ("bear left", "bearing left")."""
-        key = " ".join(text.strip().lower().split())
-        return self._lookup.get(key)
+        """An action named by its name ("left:2"), a phrase ("bear left", "bearing left") or
+        plain words ("stop", "go straight"), whatever the case and punctuation."""
+        return self._lookup.get(phrase_key(text))
+
+    def suggestions(self, text: str, count: int = 3) -> list[str]:
+        """The phrases closest to an unknown alternative ("did you mean ...?")."""
+        key = phrase_key(text)
+        words = [k for k in self._lookup if not k[-1:].isdigit()]
+        return difflib.get_close_matches(key, words, n=count, cutoff=0.5)
+
+    @property
+    def action_phrases(self) -> list[str]:
+        """One phrase per action, in listing order: what a person may ask about."""
+        return [self.base(name) for name in self.actions.names]
 
 
-def _build_lookup(actions: ActionTable, phrases: dict[str, tuple[str, str]]) -> dict[str, str]:
+_PUNCTUATION = str.maketrans({c: " " for c in "?!.,;\"'`()"})
+_ASKING = ("why not ", "why didn't you ", "why did you not ", "why don't you ", "why no ")
+
+
+def phrase_key(text: str) -> str:
+    """`"Why not TURN left?"` -> `"turn left"`: the form phrases are looked up by."""
+    key = " ".join(text.lower().translate(_PUNCTUATION).split())
+    for asking in _ASKING:
+        if key.startswith(asking):
+            key = key[len(asking) :]
+    return key.replace(" : ", ":")
+
+
+def _build_lookup(
+    actions: ActionTable, phrases: dict[str, tuple[str, str]], synonyms: dict[str, str]
+) -> dict[str, str]:
     lookup: dict[str, str] = {}
     for name in actions.names:
         lookup[name] = name
+        lookup[name.replace(":", " ")] = name
         for form in phrases[name]:
-            lookup.setdefault(form.lower(), name)
+            lookup.setdefault(phrase_key(form), name)
+    for words, name in synonyms.items():
+        if name not in actions:
+            raise ValueError(f"synonyms.{words}: {name!r} is not an action of the profile")
+        lookup.setdefault(phrase_key(words), name)
     return lookup
 
 
@@ -171,7 +203,7 @@ def parse_profile(data: dict[str, Any]) -> Profile:
         phrases=phrases,
         rationales=rationales,
         aliases=dict(data["aliases"]),
-        _lookup=_build_lookup(actions, phrases),
+        _lookup=_build_lookup(actions, phrases, dict(data.get("synonyms", {}))),
     )
 
 

@@ -6,32 +6,20 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-import queue
-import threading
 import time
+from collections.abc import Callable
 
 import msgspec
 
-from common.keys import Keys
+from common.exit_codes import NO_ROUTER, OK
 from common.records import QUESTIONS, Answers, DecisionRecord, ExplainRequest, Explanation
-from common.service import (
-    JSON,
-    MSGPACK,
-    Reply,
-    Request,
-    close_session,
-    decode_payload,
-    open_session,
-    record_publisher,
-    serve_queries,
-    stop_event_on_signals,
-    wait_for_liveliness,
-)
+from common.requests import JSON, MSGPACK, Reply, Request, decode_payload
+from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
-from services.controller.client import ControllerClient
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
+from services.controller.client import FETCH_CHUNK, ControllerClient
 from services.why.answers import explain
-from services.why.explainer import answer_text, answers_for, check_question, profile_named
+from services.why.explainer import answers_for, check_question, explanation_of, profile_named
 from services.why.index import DecisionIndex
 
 log = logging.getLogger("whynav.why")
@@ -40,7 +28,7 @@ TEXT = "text/plain;charset=utf-8"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_zenoh_arguments(parser)
+    add_zenoh_arguments(parser, service=True)
     parser.add_argument("--profile", default="paper", choices=("paper", "semaforr-2021"),
                         help="the profile of the published explanations")  # fmt: skip
     parser.add_argument(
@@ -80,7 +68,7 @@ def parse_request(request: Request) -> ExplainRequest:
             theta=_number(p["theta"], "theta") if "theta" in p else None,
             target=target, profile=p.get("profile", "paper"), format=p.get("format", "json"),
         )  # fmt: skip
-    check_question(ask.question, QUESTIONS)
+    ask.question = check_question(ask.question, QUESTIONS)
     if ask.format not in FORMATS:
         raise RecordError("unknown_format", f"format: {ask.format!r}; expected json, msgpack or "
                           "text", "format")  # fmt: skip
@@ -115,14 +103,12 @@ class WhyCore:
         stored = self.index.explanation(record) if ask.record is None else None
         if stored is not None and profile.name == stored.profile and ask.alternative is None:
             answers = _pick(stored.answers, ask.question)
-            return Explanation(decision=record.decision, question=ask.question,
-                               profile=profile.name, tier=stored.tier, text=answer_text(answers),
-                               answers=answers, stats=stored.stats)  # fmt: skip
+            return explanation_of(record, ask.question, profile.name, stored.tier, answers,
+                                  stored.stats)  # fmt: skip
         explained = explain(record, profile)
         answers = answers_for(record, explained, profile, ask.question, ask.alternative)
-        return Explanation(decision=record.decision, question=ask.question, profile=profile.name,
-                           tier=explained.tier, text=answer_text(answers), answers=answers,
-                           stats=explained.stats)  # fmt: skip
+        return explanation_of(record, ask.question, profile.name, explained.tier, answers,
+                              explained.stats)  # fmt: skip
 
     def _what_if(self, ask: ExplainRequest) -> Explanation:
         if ask.x is None or ask.y is None:
@@ -133,9 +119,8 @@ class WhyCore:
         profile = profile_named(ask.profile)
         explained = explain(record, profile, hypothetical=True)
         answers = Answers(what_if=explained.why, confidence=explained.confidence)
-        return Explanation(decision=0, question="what_if", profile=profile.name,
-                           tier=explained.tier, text=explained.why, answers=answers,
-                           stats=explained.stats)  # fmt: skip
+        return explanation_of(record, "what_if", profile.name, explained.tier, answers,
+                              explained.stats, text=explained.why)  # fmt: skip
 
 
 def _pick(answers: Answers, question: str) -> Answers:
@@ -148,68 +133,97 @@ def _pick(answers: Answers, question: str) -> Answers:
     return Answers(why_not=answers.why_not)
 
 
-def catch_up(index: DecisionIndex, controller: ControllerClient, run: str, upto: int) -> int:
-    """Fetch and explain the decisions of `run` up to `upto` that the index lacks."""
-    missing = index.missing(run, upto)
-    if not missing:
-        return 0
+#: Decisions waiting to be explained at most (beyond it they are dropped and fetched again
+#: from the controller's log as a gap).
+INBOX_CAPACITY = 50_000
+#: Gaps waiting to be filled at most.
+GAPS_CAPACITY = 1_000
+
+
+def catch_up(
+    index: DecisionIndex,
+    controller: ControllerClient,
+    run: str,
+    first: int,
+    last: int,
+    publish: Callable[[Explanation], None],
+) -> int:
+    """Fetch, explain and publish the decisions first..last of `run` that the index lacks."""
+    missing = [i for i in index.missing(run, last) if i >= first]
     added = 0
-    for record in controller.fetch(missing[0], missing[-1]):
-        if record.run == run and index.add(record, live=False) is not None:
-            added += 1
+    for start in range(0, len(missing), FETCH_CHUNK):
+        chunk = missing[start : start + FETCH_CHUNK]
+        for record in controller.fetch(chunk[0], chunk[-1]):
+            if record.run != run:
+                continue
+            explanation = index.add(record, live=False)
+            if explanation is not None:
+                publish(explanation)
+                added += 1
     return added
 
 
 def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s why %(levelname)s %(message)s")
-    keys = Keys(args.robot)
-    stop = stop_event_on_signals()
-    inbox: queue.Queue[bytes | None] = queue.Queue()
-    index = DecisionIndex(profile=args.profile)
-    session = open_session(client_config(args.router))
-    workers: list[threading.Thread] = []
+    configure_logging("why")
     try:
-        controller = ControllerClient(session, keys)
-        core = WhyCore(index, controller.evaluate)
-        publisher = record_publisher(session, keys.why_explanation)
-        subscriber = session.declare_subscriber(
-            keys.controller_decision, lambda s: inbox.put(s.payload.to_bytes()))  # fmt: skip
-        decoder = msgspec.msgpack.Decoder(DecisionRecord)
-        encoder = msgspec.msgpack.Encoder()
+        with Shell("why", ZenohOptions.from_args(args)) as shell:
+            serve(shell, DecisionIndex(profile=args.profile), args.catch_up_wait)
+    except NoRouter as e:
+        log.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        pass
+    log.info("stopped")
+    return OK
 
-        def work() -> None:
-            last: dict[str, int] = {}
-            while (payload := inbox.get()) is not None:
-                try:
-                    record = decoder.decode(payload)
-                except (msgspec.DecodeError, msgspec.ValidationError) as e:
-                    log.warning("ignored a bad decision message: %s", e)
-                    continue
-                explanation = index.add(record)
-                if explanation is not None:
-                    publisher.put(encoder.encode(explanation))
-                previous = last.get(record.run, 0)
-                if record.decision > previous + 1:  # a gap, or history from before we started
-                    filled = catch_up(index, controller, record.run, record.decision - 1)
-                    log.info("filled a gap of %d decisions before %d", filled, record.decision)
-                last[record.run] = max(previous, record.decision)
 
-        worker = threading.Thread(target=work, name="why-explainer", daemon=True)
-        worker.start()
-        workers.append(serve_queries(session.declare_queryable(keys.why_explain), core.handle,
-                                     "why:explain"))  # fmt: skip
-        token = session.liveliness().declare_token(keys.alive("why"))
-        log.info("serving %s", keys.why_explain)
-        if wait_for_liveliness(session, keys.alive("controller"), args.catch_up_wait):
+def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
+    """Explain every decision as it comes, fill gaps from the controller's log on a worker
+    of their own (so the newest decisions never wait behind old ones), answer questions."""
+    keys = shell.keys
+    controller = ControllerClient(shell)
+    core = WhyCore(index, controller.evaluate)
+    publisher = shell.publisher(keys.why_explanation)
+    encoder = msgspec.msgpack.Encoder()
+    decoder = msgspec.msgpack.Decoder(DecisionRecord)
+    inbox: Inbox[tuple[str, bytes]] = Inbox("why", INBOX_CAPACITY)
+    gaps: Inbox[tuple[str, int, int]] = Inbox("why-gaps", GAPS_CAPACITY)
+
+    def publish(explanation: Explanation) -> None:
+        publisher.put(encoder.encode(explanation))
+
+    def explain_live() -> None:
+        last: dict[str, int] = {}
+        while (item := inbox.take(shell.stop)) is not None:
+            try:
+                record = decoder.decode(item[1])
+            except (msgspec.DecodeError, msgspec.ValidationError) as e:
+                log.warning("ignored a bad decision message: %s", str(e)[:200])
+                continue
+            explanation = index.add(record)
+            if explanation is not None:
+                publish(explanation)
+            previous = last.get(record.run, 0)
+            if record.decision > previous + 1:  # a gap, or history from before we started
+                gaps.offer((record.run, previous + 1, record.decision - 1))
+            last[record.run] = max(previous, record.decision)
+
+    def fill_gaps() -> None:
+        if shell.wait_for("controller", catch_up_wait, what="the controller"):
             latest = controller.latest()
             if latest is not None:
-                filled = catch_up(index, controller, latest.run, latest.decision)
-                log.info("caught up: %d decisions explained from the controller's log", filled)
-        stop.wait()
-        token.undeclare()
-        subscriber.undeclare()
-        inbox.put(None)
-        worker.join(timeout=10)
-    finally:
-        close_session(session, workers)
-    return 0
+                gaps.offer((latest.run, 1, latest.decision))
+        while (gap := gaps.take(shell.stop)) is not None:
+            run, first, last = gap
+            filled = catch_up(index, controller, run, first, last, publish)
+            if filled:
+                log.info("explained %d missed decisions (%d..%d) from the controller's log",
+                         filled, first, last)  # fmt: skip
+
+    shell.subscribe(keys.controller_decision, inbox, "decision")
+    shell.worker(explain_live, "why-explainer")
+    shell.serve(keys.why_explain, core.handle, workers=4)
+    shell.announce()
+    log.info("serving %s", keys.why_explain)
+    shell.worker(fill_gaps, "why-catch-up")
+    shell.run()

@@ -49,6 +49,16 @@ class Listener:
             assert time.monotonic() < deadline, f"only {len(self.decisions)} decisions"
             time.sleep(0.05)
 
+    def wait_explained(self, session: zenoh.Session, keys: Keys, timeout: float = 120.0) -> None:
+        """Until the Why service answers for the last decision heard (so all are there)."""
+        last = self.decisions[-1].decision
+        deadline = time.monotonic() + timeout
+        while not any(
+            ok for ok, _ in ask(session, f"{keys.why_explain}?decision={last};question=why")
+        ):
+            assert time.monotonic() < deadline, f"decision {last} was never explained"
+            time.sleep(0.1)
+
     def close(self) -> None:
         for sub in self._subs:
             sub.undeclare()

@@ -124,7 +124,7 @@ def test_reset_to_a_pose_and_refuse_one_inside_a_wall(sim: Any) -> None:
     wall = world.walls[0]
     inside = ResetRequest(pose=Pose(float(wall[0]), float(wall[1]), 0.0))
     ok, data = ask(session, KEYS.sim_reset, msgspec.msgpack.encode(inside))
-    assert not ok and json.loads(data)["error"] == "bad_pose"
+    assert not ok and json.loads(data)["error"] == "inside_wall"
     assert act(session, Action("pause")).state.pose == Pose(x, y, 1.0)
 
 

@@ -3,12 +3,12 @@ from outside client processes, hostile requests, and a Why service that dies mid
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
+import os
+import re
 import signal
 import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
@@ -16,12 +16,15 @@ import msgspec
 import pytest
 import zenoh
 
+from common.exit_codes import IN_USE
 from common.keys import Keys
 from common.records import DecisionRecord, ExplainRequest, Explanation
-from common.service import MAX_PAYLOAD, open_session
+from common.requests import MAX_PAYLOAD
+from common.shell import open_client
 from common.zenoh_conf import client_config
-from services.ops.deploy import _alive, down_folder, up
+from services.ops.deploy import running
 from services.ops.launch import free_port
+from services.ops.stack import StackOptions
 from services.sim.world import default_world
 from tests.commands import WHYNAV
 from tests.integration.test_controller_service import Listener, ask
@@ -29,32 +32,28 @@ from tests.integration.test_controller_service import Listener, ask
 REPO = Path(__file__).resolve().parents[2]
 
 
-def stack_args(robot: str, **changes: Any) -> argparse.Namespace:
-    base = {"port": free_port(), "router": None, "world": None, "targets": "default",
-            "robot": robot, "seed": 1, "first": None, "only": None, "realtime": False}  # fmt: skip
-    return argparse.Namespace(**(base | changes))
+def stack_options(robot: str, **changes: Any) -> StackOptions:
+    return StackOptions(port=free_port(), robot=robot, **changes)
 
 
 @pytest.fixture(scope="module")
 def system(tmp_path_factory: pytest.TempPathFactory) -> Any:
     folder = tmp_path_factory.mktemp("system")
-    args = stack_args("system")
+    options = stack_options("system")
     held: dict[str, Any] = {}
 
     def watch(endpoint: str) -> None:
-        held["session"] = open_session(client_config(endpoint))
-        held["listener"] = Listener(held["session"], Keys(args.robot))
+        held["session"] = open_client(client_config(endpoint), endpoint)
+        held["listener"] = Listener(held["session"], Keys(options.robot))
 
-    status, endpoint, folder = up(args, folder, ready=watch)
-    assert status == 0
-    try:
-        assert held["listener"].done.wait(600)
-        time.sleep(0.5)
-        yield held["session"], Keys(args.robot), held["listener"], endpoint, folder
-    finally:
-        held["listener"].close()
-        held["session"].close()
-        down_folder(folder)
+    with running(options, folder, before_controller=watch) as stack:
+        try:
+            assert held["listener"].done.wait(600)
+            held["listener"].wait_explained(held["session"], Keys(options.robot))
+            yield held["session"], Keys(options.robot), held["listener"], stack.endpoint, stack
+        finally:
+            held["listener"].close()
+            held["session"].close()
 
 
 def explain_query(session: zenoh.Session, keys: Keys, params: str = "",
@@ -155,50 +154,37 @@ def test_hostile_requests_get_errors_and_the_service_keeps_answering(system: Any
         assert ok and good["answers"]["why"]
 
 
-def test_a_why_service_killed_mid_run_still_explains_every_decision(tmp_path: Path) -> None:
+def test_a_why_service_killed_mid_run_is_restarted_and_explains_every_decision(
+    tmp_path: Path,
+) -> None:
     far = tmp_path / "targets.txt"  # out of reach: a long run
     far.write_text("100 100\n-50 40\n")
-    args = stack_args("restart", targets=str(far))
+    options = stack_options("restart", targets=str(far))
     held: dict[str, Any] = {}
 
     def watch(endpoint: str) -> None:
-        held["session"] = open_session(client_config(endpoint))
-        held["listener"] = Listener(held["session"], Keys(args.robot))
+        held["session"] = open_client(client_config(endpoint), endpoint)
+        held["listener"] = Listener(held["session"], Keys(options.robot))
 
-    status, endpoint, folder = up(args, tmp_path / "stack", ready=watch)
-    assert status == 0
-    session, listener, keys = held["session"], held["listener"], Keys(args.robot)
-    try:
-        listener.wait_for(40)
-        state = json.loads((folder / "state.json").read_text())
-        pid = state["pids"]["why"]
-        import os
-
-        os.kill(pid, signal.SIGKILL)
-        while _alive(pid):
-            time.sleep(0.05)
-        while len(listener.decisions) < 200:
-            time.sleep(0.05)
-        log = open(folder / "logs" / "why.log", "ab")  # noqa: SIM115
-        command = [*WHYNAV, "why", "--router", endpoint, "--robot",
-                   args.robot]  # fmt: skip
-        why = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+    with running(options, tmp_path / "stack", before_controller=watch) as stack:
+        session, listener, keys = held["session"], held["listener"], Keys(options.robot)
         try:
+            listener.wait_for(40)
+            pid = stack.folder.load()["services"]["why"]["pid"]
+            os.kill(pid, signal.SIGKILL)
+            listener.wait_for(len(listener.decisions) + 200)
             assert listener.done.wait(600)
-            time.sleep(1.0)
             ids = [d.decision for d in listener.decisions]
             assert ids == list(range(1, len(ids) + 1))
+            listener.wait_explained(session, keys)
             for ident in ids:
                 ok, reply = explain_query(session, keys, f"decision={ident};question=why")
                 assert ok, (ident, reply)
+            why = stack.folder.load()["services"]["why"]
+            assert why["restarts"] >= 1 and why["pid"] != pid
         finally:
-            why.terminate()
-            why.wait(10)
-            log.close()
-    finally:
-        listener.close()
-        session.close()
-        down_folder(folder)
+            listener.close()
+            session.close()
 
 
 def script(name: str, *args: str) -> subprocess.CompletedProcess[str]:
@@ -213,9 +199,10 @@ def test_the_deploy_scripts_start_report_and_stop() -> None:
         assert started.returncode == 0, started.stderr
         assert "whynav ask why" in started.stdout
         status = script("status")
-        assert f"runs/up-{port}" in status.stdout and "why running" in status.stdout
+        assert f"runs/up-{port}" in status.stdout
+        assert re.search(r"why\s+running", status.stdout), status.stdout
         again = script("up", "--port", port)
-        assert again.returncode == 1 and "already running" in again.stderr
+        assert again.returncode == IN_USE and "already runs" in again.stderr
     finally:
         stopped = script("down", "--port", port)
     assert stopped.returncode == 0 and "controller" in stopped.stdout

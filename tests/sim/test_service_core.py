@@ -10,7 +10,7 @@ import pytest
 
 from common.actions import Action
 from common.records import ActResult, SensorState
-from common.service import JSON, MSGPACK, Request
+from common.requests import JSON, MSGPACK, Request
 from common.validation import RecordError
 from services.sim.service import SimService, parse_act
 from services.sim.simulator import Simulator
@@ -22,9 +22,9 @@ def request(params: dict[str, str] | None = None, payload: bytes | None = None,
     return Request("k", params or {}, payload, encoding)
 
 
-def service(realtime: bool = False) -> tuple[SimService, list[SensorState]]:
+def service(speed: float | None = None) -> tuple[SimService, list[SensorState]]:
     published: list[SensorState] = []
-    return SimService(Simulator(default_world()), published.append, realtime), published
+    return SimService(Simulator(default_world()), published.append, speed), published
 
 
 def test_act_publishes_and_replies_in_the_requests_encoding() -> None:
@@ -48,9 +48,13 @@ def test_selector_form_of_an_action() -> None:
 
 
 def test_realtime_paces_an_action_in_wall_clock_time() -> None:
-    sim, _ = service(realtime=True)
+    sim, _ = service(speed=1.0)
     began = time.monotonic()
     sim.act(request({"action": "forward:2"}))  # 0.4 m at 1 m/s: 0.4 simulated seconds
+    assert time.monotonic() - began >= 0.39
+    slow, _ = service(speed=0.5)
+    began = time.monotonic()
+    slow.act(request({"action": "forward:1"}))  # 0.2 simulated seconds at half speed
     assert time.monotonic() - began >= 0.39
 
 

@@ -73,5 +73,10 @@ def test_a_pose_inside_a_wall_is_refused() -> None:
     wall = sim.world.walls[3]
     with pytest.raises(RecordError) as caught:
         sim.reset(Pose(float(wall[0]), float(wall[1]), 0.0))
-    assert caught.value.code == "bad_pose"
+    assert caught.value.code == "inside_wall" and "does not fit" in caught.value.message
+    with pytest.raises(RecordError) as caught:
+        sim.reset(Pose(500.0, -3.0, 0.0))
+    x0, y0, x1, y1 = sim.world.bounds
+    assert caught.value.code == "outside_floor"
+    assert f"spans x {x0:g} to {x1:g} m and y {y0:g} to {y1:g} m" in caught.value.message
     assert sim.state.pose == sim.world.start

@@ -1,0 +1,269 @@
+"""What a deployment is: the plan of processes (a router and the services, with their
+command lines), the folder that holds its state, and the few process helpers every part of
+the roof needs (start detached, tell whether a pid is still ours, stop within a deadline)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final
+
+import msgspec
+
+from common.keys import DEFAULT_ROBOT
+from common.zenoh_conf import DEFAULT_PORT
+
+RUNS = Path("runs")
+#: The services of a deployment, in starting order; the controller comes last so that
+#: everything that listens to it is there before its first decision.
+SERVICES: Final = ("sim", "spatial_model", "why", "controller")
+#: Their `whynav` subcommands.
+COMMANDS: Final = {"sim": "sim", "spatial_model": "spatial-model", "why": "why",
+                   "controller": "controller", "router": "router"}  # fmt: skip
+#: Stopping order: who uses others goes first.
+STOP_ORDER: Final = ("controller", "why", "spatial_model", "sim", "router")
+#: What a process marks its command line with, so a pid is known to be ours.
+MARK: Final = "services.ops.cli"
+
+
+@dataclass(frozen=True)
+class StackOptions:
+    """Everything `up`, `demo` and `experiment` decide about a deployment."""
+
+    port: int = DEFAULT_PORT
+    #: Join this router instead of starting one.
+    router: str | None = None
+    world: str | None = None
+    targets: str = "default"
+    robot: str = DEFAULT_ROBOT
+    seed: int = 1
+    first: int | None = None
+    only: tuple[str, ...] | None = None
+    #: Simulated seconds per wall-clock second (1: real time), or None: full speed.
+    speed: float | None = None
+    profile: str = "paper"
+    why_profile: str = "paper"
+    #: None: a new run; "latest" or a run id: carry that run on.
+    resume: str | None = None
+
+    @property
+    def endpoint(self) -> str:
+        return self.router or f"tcp/127.0.0.1:{self.port}"
+
+    @property
+    def services(self) -> tuple[str, ...]:
+        return tuple(s for s in SERVICES if self.only is None or s in self.only)
+
+
+class Plan(msgspec.Struct, kw_only=True):
+    """The processes of one deployment, as the supervisor starts them."""
+
+    endpoint: str
+    robot: str
+    own_router: bool
+    run: str
+    run_folder: str
+    #: name -> arguments after `whynav`, in starting order (router first when owned).
+    commands: dict[str, list[str]]
+
+
+def make_plan(options: StackOptions, run: str, run_folder: Path) -> Plan:
+    endpoint = options.endpoint
+    common = ["--router", endpoint, "--robot", options.robot]
+    world = ["--world", options.world] if options.world else []
+    pace = ["--speed", str(options.speed)] if options.speed else []
+    every = {
+        "sim": ["sim", *common, *world, *pace],
+        "spatial_model": ["spatial-model", *common, "--run-dir", str(run_folder / "model")],
+        "why": ["why", *common, "--profile", options.why_profile],
+        "controller": ["controller", *common, "--targets", options.targets, "--seed",
+                       str(options.seed), "--run-dir", str(run_folder / "controller"),
+                       "--run", run, "--linger", "--profile", options.profile,
+                       *(["--first", str(options.first)] if options.first else [])],
+    }  # fmt: skip
+    commands: dict[str, list[str]] = {}
+    if options.router is None:
+        commands["router"] = ["router", "--listen", endpoint]
+    for name in options.services:
+        commands[name] = every[name]
+    return Plan(endpoint=endpoint, robot=options.robot, own_router=options.router is None,
+                run=run, run_folder=str(run_folder), commands=commands)  # fmt: skip
+
+
+def deployment_folder(options: StackOptions) -> Path:
+    if options.router:
+        name = "".join(c if c.isalnum() else "-" for c in options.router)
+        return RUNS / f"up-{options.robot}-{name}"
+    return RUNS / f"up-{options.port}"
+
+
+# ----------------------------------------------------------------------------- the folder
+
+
+@dataclass
+class Folder:
+    """A deployment's folder: `state.json` (what runs, written atomically), `plan.json`, the
+    supervisor's log, and one `run-ID/` folder per run (logs, decision log, model)."""
+
+    path: Path
+    state: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def state_file(self) -> Path:
+        return self.path / "state.json"
+
+    @property
+    def plan_file(self) -> Path:
+        return self.path / "plan.json"
+
+    def load(self) -> dict[str, Any]:
+        try:
+            self.state = json.loads(self.state_file.read_text())
+        except (OSError, ValueError):
+            self.state = {}
+        return self.state
+
+    def save(self, **changes: Any) -> None:
+        self.state.update(changes)
+        self.path.mkdir(parents=True, exist_ok=True)
+        tmp = self.state_file.with_suffix(".tmp")
+        tmp.write_text(json.dumps(self.state, indent=2))
+        os.replace(tmp, self.state_file)
+
+    def runs(self) -> list[str]:
+        """Run ids kept here, oldest first."""
+        return sorted(p.name[4:] for p in self.path.glob("run-*") if p.is_dir())
+
+    def run_folder(self, run: str) -> Path:
+        return self.path / f"run-{run}"
+
+    def new_run(self) -> str:
+        """A fresh run id (the time; a suffix if two runs start within a second)."""
+        base = time.strftime("%Y%m%d-%H%M%S")
+        run, n = base, 1
+        while self.run_folder(run).exists():
+            n += 1
+            run = f"{base}-{n}"
+        self.run_folder(run).mkdir(parents=True)
+        return run
+
+    def pids(self) -> dict[str, int]:
+        """Every pid the state names: the supervisor's and its services'."""
+        out: dict[str, int] = {}
+        supervisor = self.state.get("supervisor", {})
+        if isinstance(supervisor, dict) and "pid" in supervisor:
+            out["supervisor"] = int(supervisor["pid"])
+        for name, entry in self.state.get("services", {}).items():
+            if isinstance(entry, dict) and entry.get("pid"):
+                out[name] = int(entry["pid"])
+        return out
+
+
+# ----------------------------------------------------------------------------- processes
+
+
+def is_ours(pid: int) -> bool:
+    """The pid runs and is a whynav process (not one the system has given to another)."""
+    try:
+        os.kill(pid, 0)
+        cmdline = Path(f"/proc/{pid}/cmdline").read_bytes()
+        status = Path(f"/proc/{pid}/stat").read_text()
+    except (OSError, ValueError):
+        return False
+    zombie = status.rpartition(")")[2].split()[:1] == ["Z"]
+    return MARK.encode() in cmdline and not zombie
+
+
+def spawn(args: list[str], log: Path, *, stdin: int | None = subprocess.DEVNULL,
+          detached: bool = True) -> subprocess.Popen[bytes]:  # fmt: skip
+    """`whynav ARGS` as a child process logging to `log` (in a session of its own when
+    detached, so a terminal's Ctrl-C reaches only who started it)."""
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "ab") as out:
+        return subprocess.Popen(
+            [sys.executable, "-m", MARK, *args], stdout=out, stderr=subprocess.STDOUT,
+            stdin=stdin, start_new_session=detached,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )  # fmt: skip
+
+
+def stop_pid(pid: int, deadline: float = 5.0, *, is_child: bool = False) -> bool:
+    """SIGTERM, then SIGKILL after `deadline` s; True if the process is gone."""
+    if not is_ours(pid):
+        return True
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except OSError:
+        return True
+    if _gone_within(pid, deadline, is_child):
+        return True
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        return True
+    return _gone_within(pid, 5.0, is_child)
+
+
+def _gone_within(pid: int, seconds: float, is_child: bool) -> bool:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if is_child:
+            try:
+                if os.waitpid(pid, os.WNOHANG)[0] == pid:
+                    return True
+            except ChildProcessError:
+                return True
+        elif not is_ours(pid):
+            return True
+        time.sleep(0.02)  # polling the process table: there is nothing to block on
+    return not is_ours(pid)
+
+
+def log_tail(path: Path, chars: int = 2000) -> str:
+    try:
+        return path.read_text(errors="replace")[-chars:]
+    except OSError:
+        return "(no log)"
+
+
+# ----------------------------------------------------------------------------- ports
+
+
+def port_in_use(port: int, host: str = "127.0.0.1") -> bool:
+    """Something listens on the port (or holds it): binding it fails."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError:
+            return True
+    return False
+
+
+def wait_for_port(port: int, timeout: float, still_trying: Callable[[], bool],
+                  host: str = "127.0.0.1") -> bool:  # fmt: skip
+    """True once something accepts connections on the port; False after `timeout` s or as
+    soon as `still_trying()` says the process that should open it is gone."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        with socket.socket() as s:
+            s.settimeout(0.5)
+            if s.connect_ex((host, port)) == 0:
+                return True
+        if not still_trying():
+            return False
+        time.sleep(0.05)  # between connection attempts
+    return False
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])

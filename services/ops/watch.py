@@ -1,0 +1,65 @@
+"""Watching a whole deployment from outside, the shape `demo`, `experiment`, the tests and the
+benchmarks share: start everything, subscribe before the controller's first decision, take
+the messages from one bounded inbox, stop everything however the watch ends."""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import zenoh
+
+from common.keys import Keys
+from common.shell import Inbox, open_client
+from common.zenoh_conf import client_config
+from services.ops.deploy import Stack, running
+from services.ops.stack import StackOptions
+
+#: Messages waiting for the watcher at most.
+CAPACITY = 200_000
+
+
+class Watch:
+    """Subscriptions of one client session, handed over as (kind, payload) pairs."""
+
+    def __init__(self, endpoint: str, robot: str, topics: dict[str, str]) -> None:
+        keys = Keys(robot)
+        self.session = open_client(client_config(endpoint), endpoint)
+        self.inbox: Inbox[tuple[str, bytes]] = Inbox("watch", CAPACITY)
+        self._subscribers = [
+            self.session.declare_subscriber(keys.full(key), self._offer(kind))
+            for kind, key in topics.items()
+        ]
+
+    def _offer(self, kind: str) -> Callable[[zenoh.Sample], None]:
+        def offer(sample: zenoh.Sample) -> None:
+            self.inbox.offer((kind, sample.payload.to_bytes()))
+
+        return offer
+
+    def take(self, timeout: float = 0.25) -> tuple[str, bytes] | None:
+        """The next message, or None when none came within `timeout` s."""
+        return self.inbox.get(timeout)
+
+    def close(self) -> None:
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
+        self.session.close()
+
+
+@contextlib.contextmanager
+def watched(options: StackOptions, folder: Path,
+            topics: dict[str, str]) -> Iterator[tuple[Stack, Watch]]:  # fmt: skip
+    """A running deployment and a watch on `topics` (kind -> key below whynav/<robot>/)
+    that was subscribed before the controller started."""
+    held: list[Watch] = []
+
+    def subscribe(endpoint: str) -> None:
+        held.append(Watch(endpoint, options.robot, topics))
+
+    with running(options, folder, before_controller=subscribe) as stack:
+        try:
+            yield stack, held[0]
+        finally:
+            held[0].close()
