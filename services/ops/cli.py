@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import threading
+import time
 from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 
@@ -94,7 +97,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = OK
     except KeyboardInterrupt:
         status = INTERRUPTED
+    _leave_promptly(status)
     return status
+
+
+def _leave_promptly(status: int) -> None:
+    """A command is done: if threads Zenoh left behind would hold the interpreter at exit
+    (a session not closed after an interruption), leave anyway once they had 2 s."""
+    others = [t for t in threading.enumerate()
+              if t is not threading.main_thread() and not t.daemon and t.is_alive()]  # fmt: skip
+    deadline = time.monotonic() + 2.0
+    for thread in others:
+        thread.join(timeout=max(0.0, deadline - time.monotonic()))
+    if any(t.is_alive() for t in others):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
 
 
 if __name__ == "__main__":

@@ -238,8 +238,10 @@ def log_tail(path: Path, chars: int = 2000) -> str:
 
 
 def port_in_use(port: int, host: str = "127.0.0.1") -> bool:
-    """Something listens on the port (or holds it): binding it fails."""
+    """Something listens on the port (or holds it): binding it fails. Connections of an
+    earlier router still closing (TIME_WAIT) do not count, as they don't stop a router."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
         except OSError:

@@ -58,8 +58,9 @@ def watched(options: StackOptions, folder: Path,
     def subscribe(endpoint: str) -> None:
         held.append(Watch(endpoint, options.robot, topics))
 
-    with running(options, folder, before_controller=subscribe) as stack:
-        try:
+    try:
+        with running(options, folder, before_controller=subscribe) as stack:
             yield stack, held[0]
-        finally:
-            held[0].close()
+    finally:  # also when starting failed or was interrupted after the watch began
+        for watch in held:
+            watch.close()
