@@ -28,8 +28,8 @@ def check(session: zenoh.Session, keys: Keys) -> dict[str, dict[str, object]]:
         if reply.ok is not None
     }
     infos: dict[str, dict[str, object]] = {}
-    every = zenoh.QueryConsolidation(zenoh.ConsolidationMode.NONE)
-    for reply in session.get(f"{keys.prefix}/*/info", timeout=3.0, consolidation=every,
+    for reply in session.get(f"{keys.prefix}/*/info", timeout=3.0,
+                             consolidation=zenoh.ConsolidationMode.NONE,
                              target=zenoh.QueryTarget.ALL):  # fmt: skip
         if reply.ok is not None:
             info = json.loads(reply.ok.payload.to_bytes())
