@@ -61,14 +61,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a target set of the simulator's world (default: default) or a file of 'x y' lines",
     )  # fmt: skip
     parser.add_argument("--first", type=int, metavar="N", help="only the first N targets")
-    parser.add_argument("--profile", default="paper", choices=PROFILES)
+    parser.add_argument(
+        "--profile",
+        default="paper",
+        choices=PROFILES,
+        help="the controller profile: actions, parameters, Advisors",
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed for tie-breaking")
     parser.add_argument("--decision-limit", type=int, metavar="N", help="per target")
     parser.add_argument("--run-dir", default="runs/controller", help="where the decision log goes")
     parser.add_argument(
         "--run", dest="run_id", default="", help="run id for every record (default: time, pid)"
     )
-    parser.add_argument("--sim-timeout", type=float, default=10.0, metavar="S")
+    parser.add_argument(
+        "--sim-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the simulator to answer an action",
+    )
     parser.add_argument(
         "--model-wait", type=float, default=5.0, metavar="S",
         help="after a reached target, wait up to S s for the model it teaches (0: never)",

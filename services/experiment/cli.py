@@ -22,12 +22,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", required=True, help="world file or shipped name")
     parser.add_argument("--targets", default="default", help="target set of the world")
     parser.add_argument("--out", required=True, help="folder for report.json, report.md, plots")
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=1, help="the controller's tie-breaking seed")
     parser.add_argument("--profile", default="paper", choices=("paper", "spec", "head"),
                         help="controller profile")  # fmt: skip
-    parser.add_argument("--why-profile", default="paper", choices=("paper", "semaforr-2021"))
+    parser.add_argument(
+        "--why-profile",
+        default="paper",
+        choices=("paper", "semaforr-2021"),
+        help="how the explanations are worded",
+    )
     parser.add_argument("--first", type=int, metavar="N", help="only the first N targets")
-    parser.add_argument("--timeout", type=float, default=7200.0, metavar="S")
+    parser.add_argument(
+        "--timeout", type=float, default=7200.0, metavar="S", help="give up after S seconds"
+    )
 
 
 def main(args: argparse.Namespace) -> int:

@@ -57,7 +57,9 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             "%(default)" not in text
             and "default" not in text
             and action.option_strings
-            and default not in (None, False, argparse.SUPPRESS)
+            and default is not None
+            and default is not False
+            and default is not argparse.SUPPRESS
         ):
             text += " (default: %(default)s)"
         return text

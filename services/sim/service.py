@@ -40,10 +40,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_zenoh_arguments(parser, service=True)
     parser.add_argument("--profile", default="paper", help="action table: paper or semaforr-2021")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sensor and motion noise")
-    parser.add_argument("--range-noise", type=float, default=0.0, metavar="SD_M")
-    parser.add_argument("--motion-noise", type=float, default=0.0, metavar="SD_FRACTION")
-    parser.add_argument("--turn-noise", type=float, default=0.0, metavar="SD_RAD")
-    parser.add_argument("--time-step", type=float, default=0.05, metavar="S")
+    parser.add_argument(
+        "--range-noise",
+        type=float,
+        default=0.0,
+        metavar="SD_M",
+        help="standard deviation of each laser range (m)",
+    )
+    parser.add_argument(
+        "--motion-noise",
+        type=float,
+        default=0.0,
+        metavar="SD_FRACTION",
+        help="standard deviation of a move, as a fraction of its length",
+    )
+    parser.add_argument(
+        "--turn-noise",
+        type=float,
+        default=0.0,
+        metavar="SD_RAD",
+        help="standard deviation of a turn (rad)",
+    )
+    parser.add_argument(
+        "--time-step", type=float, default=0.05, metavar="S", help="physics step of a move (s)"
+    )
     parser.add_argument(
         "--realtime", action="store_true",
         help="pace actions in wall-clock time for live viewing (the same as --speed 1)",

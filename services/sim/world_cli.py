@@ -24,7 +24,9 @@ def _size(text: str) -> tuple[float, float]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     jobs = parser.add_subparsers(dest="world_command", required=True, metavar="JOB")
     gen = jobs.add_parser("generate", help="a seeded office floor, always connected")
-    gen.add_argument("--seed", type=int, required=True)
+    gen.add_argument(
+        "--seed", type=int, required=True, help="the floor's seed (same seed, same floor)"
+    )
     gen.add_argument("--size", type=_size, default=(60.0, 90.0), help="WIDTHxHEIGHT in m")
     gen.add_argument("--out", required=True, help="world file to write (JSON)")
     gen.add_argument("--name", help="world name (default office-SEED-WxH)")

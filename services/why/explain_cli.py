@@ -9,6 +9,7 @@ from typing import IO, Any
 
 import msgspec
 
+from common.exit_codes import USAGE
 from common.records import Answers, canonical_question
 from common.validation import RecordError, decode_record_json
 from services.why.explainer import OFFLINE_QUESTIONS, answer, check_question, profile_named
@@ -46,11 +47,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     source.add_argument(
         "--records", metavar="FILE", help="decision records, one JSON object a line; - = stdin"
     )
-    parser.add_argument("--profile", default=DEFAULT_PROFILE, choices=PROFILES)
+    parser.add_argument(
+        "--profile", default=DEFAULT_PROFILE, choices=PROFILES, help="how the answers are worded"
+    )
     parser.add_argument(
         "--question", default="all", type=canonical_question, choices=OFFLINE_QUESTIONS,
         help="why, why_not (or why-not), confidence, or all (default: %(default)s)",
     )  # fmt: skip
+    parser.add_argument("--format", default="json", choices=("json", "text"),
+                        help="one JSON object a line, or text for a person")  # fmt: skip
     parser.add_argument(
         "--alternative",
         metavar="ACTION",
@@ -63,9 +68,8 @@ def explain_lines(
     profile_name: str,
     question: str,
     alternative: str | None,
-) -> Iterator[tuple[bool, bytes]]:
-    """(ok, encoded JSON line) for each numbered input record, in input order."""
-    encoder = msgspec.json.Encoder()
+) -> Iterator[ExplainLine | ErrorLine]:
+    """The answer, or the error naming its line, for each numbered input record, in order."""
     profile = profile_named(profile_name)
     question = check_question(question)
     for number, data in chunks:
@@ -75,19 +79,26 @@ def explain_lines(
             if b'"alternative"' in data:
                 asked = _alternative_decoder.decode(data).alternative or alternative
             explained, answers = answer(record, profile, question, asked)
-            out = ExplainLine(
-                decision=record.decision,
-                profile=profile.name,
-                tier=explained.tier,
-                answers=answers,
-                stats=explained.stats,
-            )
-            yield True, encoder.encode(out)
+            yield ExplainLine(decision=record.decision, profile=profile.name,
+                              tier=explained.tier, answers=answers,
+                              stats=explained.stats)  # fmt: skip
         except RecordError as e:
-            yield False, encoder.encode(ErrorLine(error=e.code, message=e.message, line=number))
+            yield ErrorLine(error=e.code, message=f"line {number}: {e.message}", line=number)
         except (msgspec.DecodeError, msgspec.ValidationError) as e:
-            error = ErrorLine(error="invalid_record", message=f"alternative: {e}", line=number)
-            yield False, encoder.encode(error)
+            yield ErrorLine(error="invalid_record", message=f"line {number}: alternative: {e}",
+                            line=number)  # fmt: skip
+
+
+def as_text(line: ExplainLine | ErrorLine) -> str:
+    """One answer (or error) for a person: a heading, then an answer a line."""
+    if isinstance(line, ErrorLine):
+        return f"{line.message}"
+    a = line.answers
+    parts = [f"decision {line.decision} ({line.tier}):"]
+    parts += [f"  why: {a.why}"] if a.why else []
+    parts += [f"  how sure: {a.confidence}"] if a.confidence else []
+    parts += [f"  why not {x.action}: {x.text}" for x in a.why_not or ()]
+    return "\n".join(parts)
 
 
 def _numbered_lines(stream: IO[bytes]) -> Iterator[tuple[int, bytes]]:
@@ -107,16 +118,17 @@ def main(args: argparse.Namespace) -> int:
         stream = _open(path)
     except OSError as e:
         print(f"whynav explain: cannot read {path}: {e.strerror}", file=sys.stderr)
-        return 2
+        return USAGE
     with stream:
         chunks: Iterable[tuple[int, bytes]]
         chunks = [(1, stream.read())] if args.record is not None else _numbered_lines(stream)
         out = sys.stdout.buffer
         failed = False
         batch: list[bytes] = []
-        for ok, line in explain_lines(chunks, args.profile, args.question, args.alternative):
-            failed |= not ok
-            batch.append(line)
+        encoder = msgspec.json.Encoder()
+        for line in explain_lines(chunks, args.profile, args.question, args.alternative):
+            failed |= isinstance(line, ErrorLine)
+            batch.append(as_text(line).encode() if args.format == "text" else encoder.encode(line))
             if len(batch) >= 256:
                 out.write(b"\n".join(batch) + b"\n")
                 batch.clear()
