@@ -95,7 +95,9 @@ def decode_record_json(data: bytes | str) -> DecisionRecord:
         try:
             obj = json.loads(data)
         except (ValueError, UnicodeDecodeError):
-            raise RecordError("malformed_json", f"not JSON: {str(e).removeprefix('JSON is malformed: ')}") from None
+            raise RecordError(
+                "malformed_json", f"not JSON: {str(e).removeprefix('JSON is malformed: ')}"
+            ) from None
         if not isinstance(obj, dict):
             raise RecordError("invalid_record", "a decision record must be a JSON object") from None
         return convert_record(obj)
