@@ -207,3 +207,49 @@ def test_the_deploy_scripts_start_report_and_stop() -> None:
         stopped = script("down", "--port", port)
     assert stopped.returncode == 0 and "controller" in stopped.stdout
     assert f"runs/up-{port}" not in script("status").stdout
+
+
+def test_plain_answers_through_the_why_service(system: Any) -> None:
+    session, keys, listener, _, _ = system
+    last = listener.decisions[-1].decision
+    ok, reply = explain_query(session, keys, "decision=99999;question=why")
+    assert not ok and reply["error"] == "unknown_decision"
+    assert f"I hold decisions 1 to {last} of run" in reply["message"]
+    ok, reply = explain_query(session, keys, "question=what_if;x=500;y=3")
+    assert not ok and reply["error"] == "outside_floor", reply
+    assert "spans x 0 to 48 m and y 0 to 32 m" in reply["message"]
+    assert "{" not in reply["message"]  # the simulator's error, passed on, not nested
+    ok, reply = explain_query(session, keys, "question=what_if;x=10;y=8")  # the mission is over
+    assert not ok and reply["error"] == "no_target" and "nowhere to head" in reply["message"]
+    ok, reply = explain_query(session, keys, "question=what_if;x=10;y=8;target=30,9")
+    assert ok and reply["answers"]["what_if"].startswith("I would")
+    for spelling in ("why-not", "why_not", "WHY-NOT"):
+        ok, reply = explain_query(session, keys, f"decision=3;question={spelling};alternative=STOP")
+        assert ok and [x["action"] for x in reply["answers"]["why_not"]] == ["pause"], spelling
+    ok, reply = explain_query(session, keys, "decision=3;question=why_not;alternative=go straight")
+    assert ok and reply["answers"]["why_not"][0]["action"] == "forward:3"
+    ok, reply = explain_query(session, keys, "decision=3;question=why_not;alternative=moonwalk")
+    assert not ok and "did you mean 'move forward'?" in reply["message"]
+    assert "turn hard left" in reply["message"]  # the phrases it knows
+
+
+def test_doctor_echo_and_keys_against_the_running_system(system: Any) -> None:
+    _, keys, _, endpoint, _ = system
+    flags = ["--router", endpoint, "--robot", keys.robot]
+    doctor = subprocess.run([*WHYNAV, "doctor", *flags, "--json"], capture_output=True,
+                            text=True, timeout=60, check=False)  # fmt: skip
+    assert doctor.returncode == 0, doctor.stdout + doctor.stderr
+    found = json.loads(doctor.stdout)
+    assert found["reachable"] and set(found["services"]) >= {"sim", "controller", "why",
+                                                            "spatial_model"}  # fmt: skip
+    assert all(s["alive"] and s["version"] for s in found["services"].values())
+    echo = subprocess.run(
+        [*WHYNAV, "echo", "controller/decisions?id=2", "--get", "--no-scan", *flags],
+        capture_output=True, text=True, timeout=60, check=False,
+    )  # fmt: skip
+    record = json.loads(echo.stdout)
+    assert echo.returncode == 0 and record["type"] == "decision_record" and record["decision"] == 2
+    assert "scan" not in record
+    listed = subprocess.run([*WHYNAV, "keys", "--robot", keys.robot], capture_output=True,
+                            text=True, timeout=60, check=False)  # fmt: skip
+    assert f"whynav/{keys.robot}/why/explain" in listed.stdout and "queryable" in listed.stdout
