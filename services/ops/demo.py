@@ -73,7 +73,7 @@ class Show:
         if e.pose is not None:
             x, y, theta = e.pose
             where = f" at ({x:.1f}, {y:.1f}) facing {_degrees(theta)}"
-        head = f"#{e.decision} {target}, {tier_words(e)}: {doing}{where}"
+        head = f"#{e.decision} {target}: {doing}{where} ({tier_words(e)})"
         print(textwrap.fill(head, self.width, subsequent_indent="    "))
         for text in (e.answers.why, e.answers.confidence):
             if text:
