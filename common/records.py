@@ -37,6 +37,21 @@ def canonical_question(text: str) -> str:
     return QUESTION_ALIASES.get(key, key)
 
 
+class LaserGeometry(msgspec.Struct, frozen=True, kw_only=True):
+    """How a scan's ranges map to bearings: beam i points at angle_min + i * angle_increment
+    (rad, relative to the heading); ranges are capped at range_max (m). It travels with the
+    records, so no reader needs the simulator's own constants."""
+
+    beams: int
+    angle_min: float
+    angle_increment: float
+    range_max: float
+
+    @property
+    def angle_max(self) -> float:
+        return self.angle_min + (self.beams - 1) * self.angle_increment
+
+
 class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     """A point of a plan, written [x, y, landmark]; `landmark` names what stands there
     ("doorway", "corner") so that routes can be described, or is empty."""
@@ -103,6 +118,8 @@ class DecisionRecord(
     run: str = ""
     time: float | None = None
     scan: list[float] | None = None
+    #: The geometry of `scan`.
+    laser: LaserGeometry | None = None
     model_revision: int | None = None
     timings: dict[str, float] = {}
     #: The tier-2 plan this decision followed (the `plan` controller profile), else None.
@@ -131,6 +148,7 @@ class TaskEvent(
     #: a reached target: the spatial model's trails end with it).
     pose: tuple[float, float, float] | None = None
     scan: list[float] | None = None
+    laser: LaserGeometry | None = None
     version: int = SCHEMA_VERSION
 
 
@@ -243,6 +261,13 @@ class SensorState(
     world: str = ""
     version: int = SCHEMA_VERSION
 
+    @property
+    def laser(self) -> LaserGeometry:
+        return LaserGeometry(
+            beams=len(self.ranges), angle_min=self.angle_min,
+            angle_increment=self.angle_increment, range_max=self.range_max,
+        )  # fmt: skip
+
 
 class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True):
     """The outcome of one action: how far it really went, whether a wall stopped it."""
@@ -325,4 +350,8 @@ class SpatialModel(
     #: The tasks learned from, in order, as "run:task".
     learned: list[str] = []
     run: str = ""
+    #: The geometry of the trail markers' scans.
+    laser: LaserGeometry | None = None
+    #: The learner's dead-end test (semaforr.md §9.8): exits spread less than this (rad).
+    dead_end_spread: float = 1.5707963267948966
     version: int = SCHEMA_VERSION

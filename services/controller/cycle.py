@@ -72,7 +72,7 @@ class DecisionCycle:
         self.rng = np.random.default_rng(seed)
         if advisors is None:
             advisors = [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
-            advisors += spatial_advisors(profile.spatial)  # type: ignore[arg-type]
+            advisors += spatial_advisors(profile.spatial)
         self.advisors: list[Advisor] = list(advisors)
         self.tier_two = tier_two
         self.new_target()

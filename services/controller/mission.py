@@ -59,7 +59,7 @@ class Mission:
             task=self.task, target=self.target, decisions=self.task_decisions,
             decision=self.next_decision - 1, time=state.time, run=self.run,
             pose=(state.pose.x, state.pose.y, state.pose.theta),
-            scan=state.ranges if final else None,
+            scan=state.ranges if final else None, laser=state.laser if final else None,
         )  # fmt: skip
 
     def _next_task(self, step: Step, state: SensorState, outcome: str) -> None:
@@ -126,6 +126,7 @@ class Mission:
             run=self.run,
             time=state.time,
             scan=state.ranges,
+            laser=state.laser,
             model_revision=revision,
             timings=decision.timings,
         )

@@ -11,7 +11,6 @@ import zenoh
 
 from common.records import SpatialModel
 from common.shell import Shell
-from services.spatial_model.params import LearningParams
 from services.spatial_model.queries import ModelIndex
 
 log = logging.getLogger("whynav.controller")
@@ -28,7 +27,6 @@ class ModelFeed:
         self._pending: bytes | None = None
         self._index: ModelIndex | None = None
         self._decoder = msgspec.msgpack.Decoder(SpatialModel)
-        self._spread = LearningParams().dead_end_spread
         self._subscriber = shell.session.declare_subscriber(self.keys.spatial_update,
                                                            self._on_update)  # fmt: skip
 
@@ -43,7 +41,7 @@ class ModelFeed:
             log.warning("ignored a bad spatial model: %s", e)
             return
         if self._index is None or model.revision > self._index.revision:
-            self._index = ModelIndex(model, self._spread)
+            self._index = ModelIndex(model)
 
     def current(self) -> tuple[ModelIndex | None, int | None]:
         """The newest model (decoded here, on the controller's own thread)."""

@@ -16,6 +16,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from common.records import LaserGeometry
+
 BEAMS = 660
 ANGLE_MIN = -1.91986
 ANGLE_INCREMENT = 0.005817
@@ -38,6 +40,14 @@ class LaserSpec:
 
     def relative_angles(self) -> FloatArray:
         return self.angle_min + np.arange(self.beams, dtype=np.float64) * self.angle_increment
+
+    @property
+    def geometry(self) -> LaserGeometry:
+        """The geometry as the records carry it."""
+        return LaserGeometry(
+            beams=self.beams, angle_min=self.angle_min, angle_increment=self.angle_increment,
+            range_max=self.range_max,
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -8,11 +8,9 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from services.controller.perception import Scan
-from services.sim.laser import LaserSpec
+from common.records import LaserGeometry
 
 FloatArray = npt.NDArray[np.float64]
-SPEC = LaserSpec()
 
 
 @dataclass(frozen=True)
@@ -21,6 +19,7 @@ class States:
 
     poses: FloatArray  # (n, 3): x, y, theta
     ranges: FloatArray  # (n, beams)
+    laser: LaserGeometry
 
     def __len__(self) -> int:
         return int(self.poses.shape[0])
@@ -29,16 +28,11 @@ class States:
     def positions(self) -> FloatArray:
         return self.poses[:, :2]
 
-    def scan(self, k: int) -> Scan:
-        x, y, theta = self.poses[k]
-        return Scan(float(x), float(y), float(theta), self.ranges[k], SPEC.angle_min,
-                    SPEC.angle_increment, SPEC.range_max)  # fmt: skip
-
     @cached_property
     def nearest(self) -> FloatArray:
         """(n, 2): each state's scan endpoint closest to it."""
         k = np.argmin(self.ranges, axis=1)
-        angles = self.poses[:, 2] + SPEC.angle_min + k * SPEC.angle_increment
+        angles = self.poses[:, 2] + self.laser.angle_min + k * self.laser.angle_increment
         rho = self.ranges[np.arange(len(self)), k]
         return np.stack([self.poses[:, 0] + rho * np.cos(angles),
                          self.poses[:, 1] + rho * np.sin(angles)], axis=1)  # fmt: skip
@@ -48,9 +42,11 @@ class States:
         return np.asarray(self.ranges.min(axis=1), dtype=np.float64)
 
 
-def states_of(poses: list[tuple[float, float, float]], scans: list[list[float]]) -> States:
+def states_of(
+    poses: list[tuple[float, float, float]], scans: list[list[float]], laser: LaserGeometry
+) -> States:
     return States(np.asarray(poses, dtype=np.float64).reshape(-1, 3),
-                  np.asarray(scans, dtype=np.float64).reshape(len(poses), -1))  # fmt: skip
+                  np.asarray(scans, dtype=np.float64).reshape(len(poses), -1), laser)  # fmt: skip
 
 
 def sensing(states: States, x: float, y: float, limit: float, needed: int) -> npt.NDArray[np.bool_]:
@@ -61,11 +57,12 @@ def sensing(states: States, x: float, y: float, limit: float, needed: int) -> np
     distance = np.hypot(dx, dy)
     relative = np.angle(np.exp(1j * (np.arctan2(dy, dx) - states.poses[:, 2])))
     n = states.ranges.shape[1]
-    i0 = round(-SPEC.angle_min / SPEC.angle_increment)
-    k = np.clip(np.trunc(relative / SPEC.angle_increment).astype(np.int64) + i0, 2, n - 3)
+    laser = states.laser
+    i0 = round(-laser.angle_min / laser.angle_increment)
+    k = np.clip(np.trunc(relative / laser.angle_increment).astype(np.int64) + i0, 2, n - 3)
     window = states.ranges[np.arange(len(states))[:, None], k[:, None] + np.arange(-2, 3)[None, :]]
     reach = (window > distance[:, None]).sum(axis=1) >= needed
-    in_view = (relative >= SPEC.angle_min) & (
-        relative <= SPEC.angle_min + (n - 1) * SPEC.angle_increment
+    in_view = (relative >= laser.angle_min) & (
+        relative <= laser.angle_min + (n - 1) * laser.angle_increment
     )
     return np.asarray(reach & in_view & (distance <= limit))

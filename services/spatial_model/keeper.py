@@ -51,5 +51,5 @@ class ModelKeeper:
         if self.model.revision == 0:
             return None
         if self._index is None or self._index.revision != self.model.revision:
-            self._index = ModelIndex(self.model, self.params.dead_end_spread)
+            self._index = ModelIndex(self.model)
         return self._index

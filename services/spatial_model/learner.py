@@ -43,6 +43,8 @@ def learn(
             skeleton=learn_skeleton(regions),
             learned=[*model.learned, task],
             run=model.run,
+            laser=states.laser,
+            dead_end_spread=params.dead_end_spread,
         ),
         traces,
     )

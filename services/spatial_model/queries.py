@@ -42,7 +42,6 @@ class ModelIndex:
     """Arrays and adjacency derived from one model revision."""
 
     model: SpatialModel
-    dead_end_spread: float = math.pi / 2
     centres: FloatArray = field(init=False)
     radii: FloatArray = field(init=False)
     door_counts: FloatArray = field(init=False)
@@ -64,7 +63,9 @@ class ModelIndex:
             angles = [math.atan2(e.y - r.y, e.x - r.x) for e in r.exits]
             # Based on exits and their spread, not on doors: a corridor crossed once has two
             # lone exits on opposite sides and is no dead end (semaforr.md §9.8).
-            self.dead_end.append(len(r.exits) <= 1 or smallest_arc(angles) < self.dead_end_spread)
+            self.dead_end.append(
+                len(r.exits) <= 1 or smallest_arc(angles) < self.model.dead_end_spread
+            )
             geometry = []
             for d in r.doors:
                 s, e = r.exits[d.start], r.exits[d.end]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from common.records import DecisionRecord, TaskEvent
+from common.records import DecisionRecord, LaserGeometry, TaskEvent
 from services.spatial_model.experience import States, states_of
 
 
@@ -18,13 +18,18 @@ class TaskRecorder:
         default_factory=dict
     )
     scans: dict[tuple[str, int], dict[int, list[float]]] = field(default_factory=dict)
+    #: (run, task) -> the geometry of its scans
+    lasers: dict[tuple[str, int], LaserGeometry] = field(default_factory=dict)
 
     def add(self, record: DecisionRecord) -> None:
-        if record.task is None or record.pose is None or not record.scan:
+        """Keep a decision state; records without a pose, a scan or its geometry teach
+        nothing and are passed over."""
+        if record.task is None or record.pose is None or not record.scan or record.laser is None:
             return
         key = (record.run, record.task)
         self.poses.setdefault(key, {})[record.decision] = record.pose
         self.scans.setdefault(key, {})[record.decision] = record.scan
+        self.lasers.setdefault(key, record.laser)
 
     def missing(self, event: TaskEvent) -> list[int]:
         """Decision ids of the event's task that were never seen (to fetch them)."""
@@ -34,9 +39,11 @@ class TaskRecorder:
 
     def finish(self, event: TaskEvent) -> States | None:
         """The reached task's states in decision order, ending with its final state."""
-        poses = self.poses.pop((event.run, event.task), {})
-        scans = self.scans.pop((event.run, event.task), {})
-        if event.kind != "reached":
+        key = (event.run, event.task)
+        poses = self.poses.pop(key, {})
+        scans = self.scans.pop(key, {})
+        laser = self.lasers.pop(key, None) or event.laser
+        if event.kind != "reached" or laser is None:
             return None
         order = sorted(poses)
         path = [poses[i] for i in order]
@@ -46,4 +53,4 @@ class TaskRecorder:
             ranges.append(event.scan)
         if not path:
             return None
-        return states_of(path, ranges)
+        return states_of(path, ranges, laser)

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import msgspec
 
+from common.clients.controller import ControllerClient
 from common.exit_codes import NO_ROUTER, OK, USAGE
 from common.records import DecisionRecord, TaskEvent
 from common.requests import MSGPACK, Reply, Request, encode_like
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
-from services.controller.client import ControllerClient
 from services.spatial_model import store
 from services.spatial_model.keeper import ModelKeeper
 from services.spatial_model.params import load_params

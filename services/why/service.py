@@ -11,13 +11,13 @@ from collections.abc import Callable
 
 import msgspec
 
+from common.clients.controller import FETCH_CHUNK, ControllerClient
 from common.exit_codes import NO_ROUTER, OK
 from common.records import QUESTIONS, Answers, DecisionRecord, ExplainRequest, Explanation
 from common.requests import JSON, MSGPACK, Reply, Request, decode_payload
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
-from services.controller.client import FETCH_CHUNK, ControllerClient
 from services.why.answers import explain
 from services.why.explainer import answers_for, check_question, explanation_of, profile_named
 from services.why.index import DecisionIndex

@@ -19,6 +19,7 @@ from services.controller.advisors.spatial import (
 )
 from services.controller.advisors.spatial import Exit as ExitAdvisor
 from services.controller.situation import Situation, expected_positions
+from services.sim.laser import LaserSpec
 from services.spatial_model.queries import ModelIndex
 from tests.controller.scenes import box, scan_in
 
@@ -109,7 +110,7 @@ def _trail_model(walls: np.ndarray) -> SpatialModel:
         scan = scan_in(walls, x, y, 0.0)
         markers.append(Marker(x=x, y=y, theta=0.0, ranges=scan.ranges.tolist()))
     return SpatialModel(revision=4, regions=[HOME, EAST, WEST], skeleton=[(0, 1), (0, 2)],
-                        trails=[Trail(markers=markers)])  # fmt: skip
+                        trails=[Trail(markers=markers)], laser=LaserSpec().geometry)  # fmt: skip
 
 
 def test_trailer_goes_forward_when_only_a_later_marker_sees_the_target() -> None:

@@ -36,7 +36,7 @@ def path_states(points: Sequence[tuple[float, float]]) -> States:
         theta = math.atan2(ny - y, nx - x) if (nx, ny) != (x, y) else 0.0
         poses.append((x, y, theta))
         scans.append(laser.scan(x, y, theta).tolist())
-    return states_of(poses, scans)
+    return states_of(poses, scans, laser.spec.geometry)
 
 
 PATH = [(3.0, 5.0), (5.0, 5.0), (7.0, 5.0), (9.0, 5.0), (10.0, 5.0), (11.0, 5.0), (13.0, 5.0),

@@ -7,13 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from services.controller.advisors.base import FloatArray
+from common.records import LaserGeometry, Marker
+from services.controller.advisors.base import Advisor, FloatArray
 from services.controller.perception import Scan
 from services.controller.situation import Situation
-from services.sim.laser import LaserSpec
 from services.spatial_model.queries import ModelIndex
 
-SPEC = LaserSpec()
 VISIBLE_EPSILON = 0.05
 
 
@@ -125,10 +124,9 @@ class Unlikely:
         return v
 
 
-def _marker_scan(marker: object) -> Scan:
-    m = marker  # a common.records.Marker
-    return Scan(m.x, m.y, m.theta, np.asarray(m.ranges, dtype=np.float64),  # type: ignore[attr-defined]
-                SPEC.angle_min, SPEC.angle_increment, SPEC.range_max)  # fmt: skip
+def _marker_scan(m: Marker, laser: LaserGeometry) -> Scan:
+    return Scan(m.x, m.y, m.theta, np.asarray(m.ranges, dtype=np.float64), laser.angle_min,
+                laser.angle_increment, laser.range_max)  # fmt: skip
 
 
 def sees_segment(scan: Scan, a: tuple[float, float], b: tuple[float, float]) -> bool:
@@ -160,12 +158,13 @@ class Trailer:
 
     def _first_seeing(self, index: ModelIndex, trail: int, target: tuple[float, float]) -> int:
         key = (index.revision, trail, *target)
+        laser = index.model.laser
+        if laser is None:  # a model without its scans' geometry cannot say what was seen
+            return -1
         if key not in self._sees_target:
             markers = index.model.trails[trail].markers
-            self._sees_target[key] = next(
-                (j for j, m in enumerate(markers)
-                 if _marker_scan(m).can_see_point(target[0], target[1], VISIBLE_EPSILON)), -1,
-            )  # fmt: skip
+            sees = (_marker_scan(m, laser).can_see_point(*target, VISIBLE_EPSILON) for m in markers)
+            self._sees_target[key] = next((j for j, seen in enumerate(sees) if seen), -1)
         return self._sees_target[key]
 
     def _choose(self, s: Situation, index: ModelIndex) -> None:
@@ -198,7 +197,9 @@ class Trailer:
         return np.zeros(len(s.candidates))
 
 
-def spatial_advisors(names: tuple[str, ...]) -> list[object]:
-    known = {"Access": Access, "Convey": Convey, "Enter": Enter, "Exit": Exit,
-             "Trailer": Trailer, "Unlikely": Unlikely}  # fmt: skip
+def spatial_advisors(names: tuple[str, ...]) -> list[Advisor]:
+    known: dict[str, type[Advisor]] = {
+        "Access": Access, "Convey": Convey, "Enter": Enter, "Exit": Exit, "Trailer": Trailer,
+        "Unlikely": Unlikely,
+    }  # fmt: skip
     return [known[n]() for n in names if n in known]
