@@ -36,6 +36,7 @@ def _record(record: mr.McapRecord) -> bytes:
     return bytes(builder.end())
 
 
+_KNOWN = frozenset({Opcode.HEADER, Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE})
 _TAIL = (
     _record(mr.DataEnd(data_section_crc=0))
     + _record(mr.Footer(summary_start=0, summary_offset_start=0, summary_crc=0))
@@ -72,19 +73,24 @@ class DecisionLog:
             self._end = len(head)
 
     def _reopen(self) -> None:
-        """Carry on an existing log: index what it holds and write after its last message."""
+        """Carry on an existing log: index what it holds and write after its last whole
+        record. A write torn by a crash or a power cut (a message or the tail cut short) is
+        cut off and a fresh tail written, so the file opens again."""
         for _, record, offset, length in scan_log(self.path):
             self._sequence += 1
             if isinstance(record, DecisionRecord):
                 self.index[record.decision] = (offset, length)
             else:
                 self.tasks.append(record)
-        size = self.path.stat().st_size
+        end = whole_end(self.path)
+        if end <= len(MAGIC):
+            raise ValueError(f"{self.path} holds no decision log (no MCAP header)")
         self._fd = os.open(self.path, os.O_RDWR)
-        tail = os.pread(self._fd, len(_TAIL), size - len(_TAIL))
-        if tail != _TAIL:
-            raise ValueError(f"{self.path} was not written by whynav's decision log")
-        self._end = size - len(_TAIL)
+        if os.pread(self._fd, len(_TAIL) + 1, end) != _TAIL:  # torn: repair
+            os.pwrite(self._fd, _TAIL, end)
+            os.ftruncate(self._fd, end + len(_TAIL))
+            os.fsync(self._fd)
+        self._end = end
 
     @property
     def last_decision(self) -> int:
@@ -126,11 +132,10 @@ class DecisionLog:
         os.close(self._fd)
 
 
-def scan_log(path: str | Path) -> Iterator[tuple[str, DecisionRecord | TaskEvent, int, int]]:
-    """Every message of a decision log, walking its records in file order:
-    (topic, record, payload offset, payload length)."""
-    topics = {ident: topic for topic, (ident, _) in CHANNELS.items()}
-    decoders = {t: msgspec.msgpack.Decoder(k) for t, (_, k) in CHANNELS.items()}
+def _records(path: str | Path) -> Iterator[tuple[int, int, bytes]]:
+    """(opcode, position, content) of every whole record before the summary, in file order;
+    it stops at the tail, or at the first record a torn write cut short or garbled."""
+    size = os.path.getsize(path)
     with open(path, "rb") as stream:
         if stream.read(len(MAGIC)) != MAGIC:
             raise ValueError(f"{path} is not an MCAP file")
@@ -141,19 +146,48 @@ def scan_log(path: str | Path) -> Iterator[tuple[str, DecisionRecord | TaskEvent
                 return
             opcode = head[0]
             length = int.from_bytes(head[1:], "little")
-            if opcode == Opcode.FOOTER:
-                return
-            if opcode == Opcode.MESSAGE:
-                content = stream.read(length)
-                channel = int.from_bytes(content[:2], "little")
-                payload = content[_MESSAGE_HEAD - 9 :]
-                topic = topics.get(channel)
-                if topic is not None:
-                    offset = position + _MESSAGE_HEAD
-                    yield topic, decoders[topic].decode(payload), offset, len(payload)
-            else:
-                stream.seek(length, os.SEEK_CUR)
+            if opcode not in _KNOWN or position + 9 + length > size:
+                return  # the tail (DataEnd, Footer), or the bytes of a torn write
+            if opcode == Opcode.MESSAGE and length < _MESSAGE_HEAD - 9:
+                return  # too short to be a message: a torn write
+            yield opcode, position, stream.read(length)
             position += 9 + length
+
+
+def scan_log(path: str | Path) -> Iterator[tuple[str, DecisionRecord | TaskEvent, int, int]]:
+    """Every message of a decision log, walking its records in file order:
+    (topic, record, payload offset, payload length)."""
+    topics = {ident: topic for topic, (ident, _) in CHANNELS.items()}
+    decoders = {t: msgspec.msgpack.Decoder(k) for t, (_, k) in CHANNELS.items()}
+    for opcode, position, content in _records(path):
+        if opcode != Opcode.MESSAGE:
+            continue
+        topic = topics.get(int.from_bytes(content[:2], "little"))
+        if topic is None:
+            continue
+        payload = content[_MESSAGE_HEAD - 9 :]
+        try:
+            record = decoders[topic].decode(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError):
+            return  # a garbled message: nothing after it can be trusted
+        yield topic, record, position + _MESSAGE_HEAD, len(payload)
+
+
+def whole_end(path: str | Path) -> int:
+    """Where the last whole record of a log ends (the tail belongs there)."""
+    end = len(MAGIC)
+    decodable = {ident: kind for ident, kind in CHANNELS.values()}
+    for opcode, position, content in _records(path):
+        if opcode == Opcode.MESSAGE:
+            kind = decodable.get(int.from_bytes(content[:2], "little"))
+            if kind is None:
+                break  # no channel of ours: the bytes of a torn write
+            try:
+                msgspec.msgpack.decode(content[_MESSAGE_HEAD - 9 :], type=kind)
+            except (msgspec.DecodeError, msgspec.ValidationError):
+                break
+        end = position + 9 + len(content)
+    return end
 
 
 def read_log(path: str | Path) -> Iterator[DecisionRecord | TaskEvent]:
