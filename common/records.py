@@ -14,9 +14,10 @@ import msgspec
 
 SCHEMA_VERSION: Final = 1
 
-#: Tier names a record may carry. The original's numeric codes 1.1 ... 1.8 (and 1, 3)
-#: are accepted too and normalised by `normalize_tier`.
-TIER_NAMES: Final = ("victory", "tier3")
+#: Tier names a record may carry: Victory, the Enforcer (tier 1, toward a visible waypoint of
+#: the plan) and tier 3. The original's numeric codes 1.1 ... 1.8 (and 1, 3) are accepted too
+#: and normalised by `normalize_tier`.
+TIER_NAMES: Final = ("victory", "enforcer", "tier3")
 ORIGINAL_TIER1_CODES: Final = ("1.1", "1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8")
 
 #: Tier-1 advisors that veto: the paper's, and the original's names for its vetoers.
@@ -148,13 +149,30 @@ class WhyNotAnswer(msgspec.Struct, frozen=True):
     text: str
 
 
+class PlanAnswer(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """The answer to "Why are you going this way?": why this route rather than the strongest
+    alternative, and how sure the robot is of it."""
+
+    why: str
+    confidence: str
+    #: The original why_plan's two further lines (the semaforr-2021 profile): why the robot
+    #: prefers its plan, and why not the user's (the alternative).
+    preference: str | None = None
+    why_not: str | None = None
+
+
 class Answers(msgspec.Struct, kw_only=True, omit_defaults=True):
-    """The three answers; a question that was not asked is left out."""
+    """The answers; a question that was not asked is left out."""
 
     why: str | None = None
     confidence: str | None = None
     why_not: list[WhyNotAnswer] | None = None
     what_if: str | None = None
+    #: question=plan: "Why are you going this way?"
+    plan: PlanAnswer | None = None
+    #: question=route: "Which way are we going?", and (semaforr-2021) the alternative's route.
+    route: str | None = None
+    route_alternative: str | None = None
 
 
 class Explanation(
@@ -183,7 +201,8 @@ class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, om
 
 
 def normalize_tier(value: str | float) -> str | None:
-    """Canonical tier name: "victory", "tier3" or an original code "1.2" ... "1.8"; None if unknown.
+    """Canonical tier name: "victory", "enforcer", "tier3" or an original code "1.2" ... "1.8";
+    None if unknown.
 
     The original logs VICTORY as 1 (paper era) or 1.1 (HEAD) and tier 3 as 3.
     """

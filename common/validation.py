@@ -13,7 +13,7 @@ from typing import Any
 import msgspec
 
 from common.actions import PAUSE, ActionNameError, ActionTable
-from common.records import VETOERS, DecisionRecord, ErrorReply, normalize_tier
+from common.records import VETOERS, DecisionRecord, ErrorReply, Plan, Waypoint, normalize_tier
 
 _json_decoder = msgspec.json.Decoder(DecisionRecord)
 _msgpack_decoder = msgspec.msgpack.Decoder(DecisionRecord)
@@ -49,8 +49,20 @@ def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+#: The plan's mappings of planner -> number.
+_PLAN_NUMBERS = ("scores", "costs", "alternative_scores", "alternative_costs")
+
+
 def _mapping_culprit(obj: Any, top: str) -> str | None:
     """msgspec writes dict keys as `[...]`; find the key whose value has the wrong type."""
+    if top.startswith("plan.") and isinstance(obj, dict) and isinstance(obj.get("plan"), dict):
+        name = top.removeprefix("plan.")
+        mapping = obj["plan"].get(name)
+        if name in _PLAN_NUMBERS and isinstance(mapping, dict):
+            for key, value in mapping.items():
+                if not _is_number(value):
+                    return f"{top}.{key}"
+        return None
     if not isinstance(obj, dict) or not isinstance(obj.get(top), dict):
         return None
     for key, value in obj[top].items():
@@ -133,7 +145,7 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     if tier is None:
         raise RecordError(
             "unknown_tier",
-            f"tier: {record.tier!r} is not a tier; expected 'victory', 'tier3' "
+            f"tier: {record.tier!r} is not a tier; expected 'victory', 'enforcer', 'tier3' "
             "or an original code 1.1 ... 1.8",
             "tier",
         )
@@ -210,7 +222,63 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
                 f"chosen: no advisor commented on {record.chosen!r} in a tier-3 record",
                 "chosen",
             )
+    if record.plan is not None:
+        validate_plan(record.plan)
     return tier
+
+
+def _bad_plan(field: str, problem: str) -> RecordError:
+    return RecordError("bad_plan", f"{field}: {problem}", field)
+
+
+def _check_length(value: float, field: str) -> None:
+    if not math.isfinite(value) or value < 0.0:
+        raise _bad_plan(field, f"{value!r} is not a finite length >= 0")
+
+
+def _check_waypoints(waypoints: list[Waypoint], field: str) -> None:
+    for i, point in enumerate(waypoints):
+        for axis, value in (("x", point.x), ("y", point.y)):
+            if not math.isfinite(value):
+                raise _bad_plan(f"{field}[{i}].{axis}", f"{value!r} is not a finite coordinate")
+
+
+def _check_planner_numbers(values: dict[str, float], field: str, scores: bool) -> None:
+    for planner, value in values.items():
+        if not planner:
+            raise _bad_plan(field, "a planner name is empty")
+        if not math.isfinite(value) or (scores and not 0.0 <= value <= 10.0):
+            wanted = "a finite score in [0, 10]" if scores else "a finite cost"
+            raise _bad_plan(f"{field}.{planner}", f"{value!r} is not {wanted}")
+
+
+def validate_plan(plan: Plan) -> None:
+    """Check the tier-2 plan a decision followed, naming the field (`plan.scores.distance`):
+    finite coordinates, lengths and costs, scores in [0, 10] (they are normalised), `current`
+    within 0 ... len(waypoints), and non-empty planner names."""
+    if plan.id < 1:
+        raise _bad_plan("plan.id", f"{plan.id} is not a plan number (they count from 1)")
+    if not plan.planner:
+        raise _bad_plan("plan.planner", "the planner of the chosen plan is empty")
+    _check_waypoints(plan.waypoints, "plan.waypoints")
+    if not 0 <= plan.current <= len(plan.waypoints):
+        raise _bad_plan(
+            "plan.current",
+            f"{plan.current} is not a waypoint index in 0 ... {len(plan.waypoints)} "
+            "(len(waypoints) = heading for the target itself)",
+        )
+    _check_length(plan.length, "plan.length")
+    _check_planner_numbers(plan.scores, "plan.scores", scores=True)
+    _check_planner_numbers(plan.costs, "plan.costs", scores=False)
+    if plan.alternative is not None and not plan.alternative:
+        raise _bad_plan("plan.alternative", "the alternative's planner is empty (use null)")
+    _check_planner_numbers(plan.alternative_scores, "plan.alternative_scores", scores=True)
+    _check_planner_numbers(plan.alternative_costs, "plan.alternative_costs", scores=False)
+    if plan.alternative_length is not None:
+        _check_length(plan.alternative_length, "plan.alternative_length")
+    _check_waypoints(plan.alternative_waypoints, "plan.alternative_waypoints")
+    if not math.isfinite(plan.planning_ms) or plan.planning_ms < 0.0:
+        raise _bad_plan("plan.planning_ms", f"{plan.planning_ms!r} is not a finite time >= 0")
 
 
 def only_pause_left(record: DecisionRecord) -> bool:

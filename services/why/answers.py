@@ -15,6 +15,7 @@ from common.records import DecisionRecord, WhyNotAnswer
 from common.validation import RecordError, offered_actions, only_pause_left, validate_record
 from services.why.profile import Profile
 from services.why.stats import TierThreeStats, tier_three_stats
+from services.why.waypoints import current_waypoint, goal_name
 from services.why.wording import join_list, join_list_dropping_second_to_last
 
 #: Tiers whose why-not answers ignore vetoes: the mandate came before any veto.
@@ -28,7 +29,7 @@ class Explained:
 
     decision: int
     profile: str
-    #: "tier3", "victory", an original code "1.2" ... "1.8", or "only_pause".
+    #: "tier3", "victory", "enforcer", an original code "1.2" ... "1.8", or "only_pause".
     branch: str
     tier: str
     why: str
@@ -63,7 +64,7 @@ def _check_advisors(record: DecisionRecord, profile: Profile) -> None:
 
 
 def _check_tier(tier: str, profile: Profile) -> None:
-    if tier not in ("victory", "tier3") and not profile.switches.original_tier_codes:
+    if tier not in ("victory", "enforcer", "tier3") and not profile.switches.original_tier_codes:
         raise RecordError(
             "unknown_tier",
             f"tier: {tier} is a tier of the original SemaFORR, not of the {profile.name} "
@@ -117,12 +118,25 @@ def _would(why: str, action: str) -> str:
 # ----------------------------------------------------------------------------- tier 3
 
 
-def _rationale_texts(profile: Profile, advisor: str) -> tuple[str, str, str]:
+def _rationale_texts(profile: Profile, advisor: str, waypoint: str | None) -> tuple[str, str, str]:
+    """The advisor's support, opposition and why-not texts; `waypoint` names the waypoint the
+    decision heads for (None: the target), which the texts that speak of the target take."""
     r = profile.rationale(advisor)
-    return ("", "", "") if r is None else (r.support, r.opposition, r.why_not)
+    if r is None:
+        return ("", "", "")
+    r = r.heading_for(waypoint)
+    return (r.support, r.opposition, r.why_not)
 
 
-def _why_sentence(stats: TierThreeStats, profile: Profile, action: str, hypothetical: bool) -> str:
+def _heading_for(record: DecisionRecord, profile: Profile) -> str | None:
+    """The name of the waypoint a tier-3 decision steers toward, None when it is the target."""
+    waypoint = current_waypoint(record)
+    return None if waypoint is None else profile.waypoints.name(waypoint)
+
+
+def _why_sentence(
+    stats: TierThreeStats, profile: Profile, action: str, hypothetical: bool, waypoint: str | None
+) -> str:
     low, high = profile.mention_band
     table = profile.t_support
     clause = profile.templates["clause"]
@@ -134,7 +148,7 @@ def _why_sentence(stats: TierThreeStats, profile: Profile, action: str, hypothet
         t = t_support[advisor]
         if low < t <= high:
             continue
-        sup, opp, _ = _rationale_texts(profile, advisor)
+        sup, opp, _ = _rationale_texts(profile, advisor, waypoint)
         index = table.index(t)
         phrase = table.phrase(t)
         if t > high:
@@ -220,7 +234,7 @@ def _vetoed_line(profile: Profile, action: str, vetoer: str) -> WhyNotAnswer | N
 
 
 def _why_not_lines(
-    record: DecisionRecord, stats: TierThreeStats, profile: Profile
+    record: DecisionRecord, stats: TierThreeStats, profile: Profile, waypoint: str | None
 ) -> tuple[list[WhyNotAnswer], dict[str, float], dict[str, dict[str, float]]]:
     lines: list[WhyNotAnswer] = []
     for action in sorted(record.vetoes, key=_order):
@@ -230,7 +244,7 @@ def _why_not_lines(
     k = stats.chosen
     t_k = stats.t_support
     advisors = sorted(t_k)
-    rationales = {a: _rationale_texts(profile, a)[2] for a in advisors}
+    rationales = {a: _rationale_texts(profile, a, waypoint)[2] for a in advisors}
     threshold = profile.clear_preference
     t = profile.templates
     serial = profile.switches.serial_comma_why_not
@@ -281,9 +295,10 @@ def _substitute_plan(text: str, record: DecisionRecord, profile: Profile) -> str
 
 def _tier_three(record: DecisionRecord, profile: Profile, hypothetical: bool) -> Explained:
     stats = tier_three_stats(record.comments, record.chosen, _order, profile.switches.spread)
-    why = _why_sentence(stats, profile, profile.base(record.chosen), hypothetical)
+    waypoint = _heading_for(record, profile)
+    why = _why_sentence(stats, profile, profile.base(record.chosen), hypothetical, waypoint)
     confidence = _confidence_sentence(stats, profile)
-    lines, differences, deltas = _why_not_lines(record, stats, profile)
+    lines, differences, deltas = _why_not_lines(record, stats, profile, waypoint)
     if record.plan_active and profile.switches.plan_substitution:
         why = _substitute_plan(why, record, profile)
         confidence = _substitute_plan(confidence, record, profile)
@@ -329,7 +344,10 @@ def _tier_one(record: DecisionRecord, tier: str, profile: Profile) -> Explained:
     template = texts.why
     if profile.switches.tier_1_8_typo and texts.why_with_typo:
         template = texts.why_with_typo
-    why = template.format(action=profile.ing(record.chosen))
+    # The Enforcer's texts name the waypoint it heads for; the others have no {waypoint}.
+    waypoint = goal_name(record, profile.waypoints)
+    why = template.format(action=profile.ing(record.chosen), waypoint=waypoint)
+    suffix = texts.why_not_suffix.format(waypoint=waypoint)
     lines: list[WhyNotAnswer] = []
     honour_vetoes = tier not in _VETOES_IGNORED
     for name in _tier_one_alternatives(record, profile):
@@ -339,7 +357,7 @@ def _tier_one(record: DecisionRecord, tier: str, profile: Profile) -> Explained:
                 lines.append(line)
             continue
         text = profile.templates["tier1_why_not"].format(
-            alternative=profile.base(name), suffix=texts.why_not_suffix
+            alternative=profile.base(name), suffix=suffix
         )
         lines.append(WhyNotAnswer(name, text))
     return Explained(
@@ -348,7 +366,7 @@ def _tier_one(record: DecisionRecord, tier: str, profile: Profile) -> Explained:
         branch=tier,
         tier=tier,
         why=why,
-        confidence=texts.confidence,
+        confidence=texts.confidence.format(waypoint=waypoint),
         why_not=lines,
     )
 
@@ -409,8 +427,9 @@ def why_not_one(
         return WhyNotAnswer(name, text)
     if explained.branch not in ("tier3", "only_pause"):
         texts = profile.tier1[explained.branch]
+        suffix = texts.why_not_suffix.format(waypoint=goal_name(record, profile.waypoints))
         line = profile.templates["tier1_why_not"].format(
-            alternative=profile.base(name), suffix=texts.why_not_suffix
+            alternative=profile.base(name), suffix=suffix
         )
         return WhyNotAnswer(name, line)
     offered = {parse_action(c).kind for c in offered_actions(record)}

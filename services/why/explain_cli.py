@@ -47,7 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--records", metavar="FILE", help="decision records, one JSON object a line; - = stdin"
     )
     parser.add_argument("--profile", default=DEFAULT_PROFILE, choices=PROFILES)
-    parser.add_argument("--question", default="all", choices=OFFLINE_QUESTIONS)
+    parser.add_argument(
+        "--question",
+        default="all",
+        choices=OFFLINE_QUESTIONS,
+        help="all = why, confidence and why_not; plan = why this route; route = which way "
+        "(plan and route need a record with a plan)",
+    )
     parser.add_argument(
         "--alternative",
         metavar="ACTION",

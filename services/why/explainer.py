@@ -5,13 +5,20 @@ Shared by `whynav explain` and the Why service so that both answer alike.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from common.records import Answers, DecisionRecord
 from common.validation import RecordError
 from services.why.answers import Explained, explain, why_not_one
+from services.why.plan_answers import plan_answer
 from services.why.profile import PROFILES, Profile, load_profile
+from services.why.route import route_answer
 
 #: The questions `whynav explain` answers (what_if needs a controller: the Why service).
-OFFLINE_QUESTIONS = ("why", "why_not", "confidence", "all")
+OFFLINE_QUESTIONS = ("why", "why_not", "confidence", "all", "plan", "route")
+#: Questions about the route a decision follows rather than the decision: "Why are you going
+#: this way?" and "Which way are we going?". `all` leaves them out: they need a plan.
+PLAN_QUESTIONS = ("plan", "route")
 
 
 def profile_named(name: str) -> Profile:
@@ -56,15 +63,35 @@ def answers_for(
     return answers
 
 
+def plan_question(
+    record: DecisionRecord, explained: Explained, profile: Profile, question: str
+) -> tuple[Explained, Answers]:
+    """The answer to `plan` or `route`, with the statistics it came from in place of the
+    decision's. Raises RecordError naming `plan` (or `pose`, `target`) when it cannot."""
+    if question == "plan":
+        said, stats = plan_answer(record, profile)
+        return replace(explained, stats=stats), Answers(plan=said)
+    ours, theirs, stats = route_answer(record, profile)
+    return replace(explained, stats=stats), Answers(route=ours, route_alternative=theirs)
+
+
 def answer(
     record: DecisionRecord, profile: Profile, question: str, alternative: str | None
 ) -> tuple[Explained, Answers]:
+    """Validate and explain the record, and pick the answers to the question."""
     explained = explain(record, profile)
+    if question in PLAN_QUESTIONS:
+        return plan_question(record, explained, profile, question)
     return explained, answers_for(record, explained, profile, question, alternative)
 
 
 def answer_text(answers: Answers) -> str:
-    """The answers as one text, in the order why, confidence, why-not lines."""
+    """The answers as one text: why, confidence, why-not lines; the plan's lines (why, why
+    mine, why not yours, how sure); the route, and the alternative's."""
     parts = [p for p in (answers.why, answers.confidence) if p]
     parts += [line.text for line in answers.why_not or ()]
+    plan = answers.plan
+    if plan is not None:
+        parts += [p for p in (plan.why, plan.preference, plan.why_not, plan.confidence) if p]
+    parts += [p for p in (answers.route, answers.route_alternative) if p]
     return " ".join(parts) if len(parts) != 1 else parts[0]

@@ -6,7 +6,6 @@ data, so wording and thresholds change without touching code.
 
 from __future__ import annotations
 
-import bisect
 import tomllib
 from dataclasses import dataclass, field
 from functools import cache
@@ -14,34 +13,13 @@ from importlib import resources
 from typing import Any, Literal
 
 from common.actions import ActionTable, action_table
+from services.why.phrase_table import PhraseTable
+from services.why.plan_answers import PlanWording, parse_plan_wording
+from services.why.route import RouteWording
+from services.why.waypoints import WaypointNames
 
 PROFILES = ("paper", "semaforr-2021")
 DEFAULT_PROFILE = "paper"
-
-
-@dataclass(frozen=True)
-class PhraseTable:
-    """Ascending (upper bound, phrase) pairs: a value gets the first phrase whose bound >= it."""
-
-    bounds: tuple[float, ...]
-    phrases: tuple[str, ...]
-
-    @classmethod
-    def from_pairs(cls, pairs: list[list[Any]]) -> PhraseTable:
-        bounds = tuple(float(b) for b, _ in pairs)
-        if list(bounds) != sorted(bounds):
-            raise ValueError(f"phrase table bounds are not ascending: {bounds}")
-        return cls(bounds, tuple(str(p) for _, p in pairs))
-
-    def index(self, value: float) -> int:
-        """Position of the value's interval; len(self.bounds) above the last bound (or NaN)."""
-        if value != value:  # NaN lies in no interval
-            return len(self.bounds)
-        return bisect.bisect_left(self.bounds, value)
-
-    def phrase(self, value: float) -> str:
-        i = self.index(value)
-        return self.phrases[i] if i < len(self.phrases) else ""
 
 
 @dataclass(frozen=True)
@@ -50,6 +28,20 @@ class Rationale:
     opposition: str
     why_not: str
     missing_in_original: bool = False
+    #: The texts while the decision heads for a waypoint of a plan, with {waypoint} for its
+    #: name; None when the rationale does not speak of the target.
+    on_route: Rationale | None = None
+
+    def heading_for(self, waypoint: str | None) -> Rationale:
+        """The texts for a decision heading for `waypoint` (None: the target itself)."""
+        r = self.on_route
+        if waypoint is None or r is None:
+            return self
+        return Rationale(
+            support=r.support.format(waypoint=waypoint),
+            opposition=r.opposition.format(waypoint=waypoint),
+            why_not=r.why_not.format(waypoint=waypoint),
+        )
 
 
 @dataclass(frozen=True)
@@ -98,6 +90,11 @@ class Profile:
     phrases: dict[str, tuple[str, str]]
     rationales: dict[str, Rationale]
     aliases: dict[str, str]
+    #: Plans (tier 2): the waypoint's names, lengths as spoken, "why this way", "which way".
+    waypoints: WaypointNames
+    distances: PhraseTable
+    plan: PlanWording
+    route: RouteWording
     _lookup: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def base(self, action: str) -> str:
@@ -134,6 +131,16 @@ def _build_lookup(actions: ActionTable, phrases: dict[str, tuple[str, str]]) -> 
     return lookup
 
 
+def _rationale(r: dict[str, Any]) -> Rationale:
+    return Rationale(
+        support=r["support"],
+        opposition=r["opposition"],
+        why_not=r.get("why_not", r["support"]),
+        missing_in_original=bool(r.get("missing_in_original", False)),
+        on_route=_rationale(r["on_route"]) if "on_route" in r else None,
+    )
+
+
 def parse_profile(data: dict[str, Any]) -> Profile:
     """Build a Profile from the parsed TOML, checking that every action has its phrases."""
     actions = action_table(data["action_table"])
@@ -142,15 +149,7 @@ def parse_profile(data: dict[str, Any]) -> Profile:
     missing = [name for name in actions.names if name not in phrases]
     if missing:
         raise ValueError(f"profile {data['name']}: no phrases for {', '.join(missing)}")
-    rationales = {
-        name: Rationale(
-            support=r["support"],
-            opposition=r["opposition"],
-            why_not=r.get("why_not", r["support"]),
-            missing_in_original=bool(r.get("missing_in_original", False)),
-        )
-        for name, r in data["rationales"].items()
-    }
+    rationales = {name: _rationale(r) for name, r in data["rationales"].items()}
     tier1 = {str(k): TierOneTexts(**v) for k, v in data["tier1"].items()}
     low, high = th["mention_band"]
     return Profile(
@@ -171,6 +170,10 @@ def parse_profile(data: dict[str, Any]) -> Profile:
         phrases=phrases,
         rationales=rationales,
         aliases=dict(data["aliases"]),
+        waypoints=WaypointNames.from_toml(data["waypoint"]),
+        distances=PhraseTable.from_pairs(data["distances"]["spoken"]),
+        plan=parse_plan_wording(data["plan"]),
+        route=RouteWording.from_toml(data["route"]),
         _lookup=_build_lookup(actions, phrases),
     )
 

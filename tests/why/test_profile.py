@@ -6,7 +6,8 @@ import math
 
 import pytest
 
-from services.why.profile import PROFILES, PhraseTable, load_profile
+from services.why.phrase_table import PhraseTable
+from services.why.profile import PROFILES, load_profile
 
 
 def test_intervals_are_closed_on_the_right() -> None:

@@ -1,0 +1,175 @@
+"""The paper profile's answer to "Why are you going this way?": a contrast with the strongest
+alternative plan, from how each planner scored the two (the vote's normalised scores) and from
+their lengths in metres.
+
+d_p = alternative_scores[p] - scores[p] per planner p (positive: my way is better by p's
+objective) picks a phrase band; the sum of the d_p (my margin in the vote) gives the verdict
+and how sure the robot is. A planner whose objective is the length (`measures_length`) is
+spoken through the metres, unless the metres do not explain its preference; then its other
+phrase (the wall-nearness part of its cost) speaks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from common.records import Plan, PlanAnswer
+from services.why.phrase_table import PhraseTable
+from services.why.wording import join_list
+
+if TYPE_CHECKING:
+    from services.why.profile import Profile
+
+#: The bands a score difference falls in (the phrases of `score_difference`).
+BANDS = ("much_worse", "worse", "same", "better", "much_better")
+_STRONG = frozenset({"much_worse", "much_better"})
+#: Sums closer to 0 than this are a tie (floating-point sums of equal scores).
+_TIE = 1e-9
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What a plan that is better by a planner's objective does, as a verb phrase ("follows a
+    route I know"); `much_better` when it is much better."""
+
+    better: str
+    much_better: str
+    measures_length: bool = False
+    #: For a length-measuring planner whose preference the metres do not explain.
+    better_not_by_length: str = ""
+    much_better_not_by_length: str = ""
+
+    @classmethod
+    def from_toml(cls, data: dict[str, Any]) -> Objective:
+        better = str(data["better"])
+        not_by_length = str(data.get("better_not_by_length", better))
+        return cls(
+            better=better,
+            much_better=str(data.get("much_better", better)),
+            measures_length=bool(data.get("measures_length", False)),
+            better_not_by_length=not_by_length,
+            much_better_not_by_length=str(data.get("much_better_not_by_length", not_by_length)),
+        )
+
+    def phrase(self, strong: bool, metres_known: bool) -> str:
+        """The planner's phrase. A length-measuring planner is asked only for a preference the
+        metres do not explain when they are known; without them its own phrase speaks."""
+        if self.measures_length and metres_known:
+            return self.much_better_not_by_length if strong else self.better_not_by_length
+        return self.much_better if strong else self.better
+
+
+@dataclass(frozen=True)
+class ContrastWording:
+    """The [plan] table of a `contrast` profile."""
+
+    score_difference: PhraseTable
+    same_length: float
+    verdict: PhraseTable
+    confidence: PhraseTable
+    templates: dict[str, str]
+    objectives: dict[str, Objective]
+    aliases: dict[str, str]
+    #: A planner the profile does not know; its phrases may use {planner}.
+    unknown: Objective
+    serial_comma: bool
+
+    @classmethod
+    def from_toml(cls, data: dict[str, Any]) -> ContrastWording:
+        bands = PhraseTable.from_pairs(data["score_difference"])
+        wrong = [b for b in bands.phrases if b not in BANDS]
+        if wrong or bands.bounds[-1] != float("inf"):
+            raise ValueError(
+                f"plan.score_difference: phrases must be {', '.join(BANDS)} and the last "
+                f"bound inf; got {bands.phrases}, {bands.bounds}"
+            )
+        return cls(
+            score_difference=bands,
+            same_length=float(data["same_length"]),
+            verdict=PhraseTable.from_pairs(data["verdict"]),
+            confidence=PhraseTable.from_pairs(data["confidence"]),
+            templates={str(k): str(v) for k, v in data["templates"].items()},
+            objectives={str(k): Objective.from_toml(v) for k, v in data["objectives"].items()},
+            aliases={str(k): str(v) for k, v in data.get("aliases", {}).items()},
+            unknown=Objective.from_toml(data["unknown"]),
+            serial_comma=bool(data.get("serial_comma", True)),
+        )
+
+    def objective(self, planner: str) -> Objective:
+        name = self.aliases.get(planner, planner)
+        found = self.objectives.get(name)
+        if found is not None:
+            return found
+        u = self.unknown
+        return Objective(
+            better=u.better.format(planner=planner),
+            much_better=u.much_better.format(planner=planner),
+        )
+
+
+def score_differences(plan: Plan) -> dict[str, float]:
+    """alternative_scores[p] - scores[p] for every planner that scored both plans, by name."""
+    common = sorted(set(plan.scores) & set(plan.alternative_scores))
+    return {p: plan.alternative_scores[p] - plan.scores[p] for p in common}
+
+
+def _sides(
+    plan: Plan, wording: ContrastWording, differences: dict[str, float], spoken: PhraseTable
+) -> tuple[list[str], list[str]]:
+    """(what speaks for my way, what speaks for the alternative), strongest first."""
+    mine: list[str] = []
+    theirs: list[str] = []
+    length = None if plan.alternative_length is None else plan.alternative_length - plan.length
+    # +1: my way is shorter by at least same_length; -1: the alternative is; 0: neither.
+    shorter = 0
+    if length is not None and abs(length) >= wording.same_length:
+        shorter = 1 if length > 0 else -1
+        side = mine if shorter > 0 else theirs
+        side.append(wording.templates["length"].format(distance=spoken.phrase(abs(length))))
+    said = set(mine + theirs)
+    for planner in sorted(differences, key=lambda p: (-abs(differences[p]), p)):
+        d = differences[planner]
+        band = wording.score_difference.phrase(d)
+        if band == "same":
+            continue
+        objective = wording.objective(planner)
+        favours = 1 if d > 0 else -1
+        if objective.measures_length and shorter == favours:
+            continue  # the metres already say it
+        phrase = objective.phrase(band in _STRONG, metres_known=length is not None)
+        if phrase in said:
+            continue  # a stronger planner already said it (for either way)
+        said.add(phrase)
+        (mine if favours > 0 else theirs).append(phrase)
+    return mine, theirs
+
+
+def contrast_answer(plan: Plan, profile: Profile) -> tuple[PlanAnswer, dict[str, Any]]:
+    wording = profile.plan
+    assert isinstance(wording, ContrastWording)
+    t = wording.templates
+    if plan.alternative is None:
+        answer = PlanAnswer(why=t["alone"], confidence=t["alone_confidence"])
+        return answer, {"alternative": None}
+    differences = score_differences(plan)
+    total = sum(differences.values())
+    if abs(total) < _TIE:
+        total = 0.0
+    mine, theirs = _sides(plan, wording, differences, profile.distances)
+    serial = wording.serial_comma
+    words = {
+        "verdict": wording.verdict.phrase(total),
+        "for": join_list(mine, serial),
+        "against": join_list(theirs, serial),
+    }
+    key = ("both" if theirs else "for") if mine else ("against" if theirs else "neither")
+    answer = PlanAnswer(why=t[key].format(**words), confidence=wording.confidence.phrase(total))
+    length = None if plan.alternative_length is None else plan.alternative_length - plan.length
+    stats = {
+        "alternative": plan.alternative,
+        "score_differences": differences,
+        "score_difference_sum": total,
+        "length_difference": length,
+    }
+    return answer, stats

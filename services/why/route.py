@@ -1,0 +1,281 @@
+"""The answer to "Which way are we going?": the route from the robot through the plan's remaining
+waypoints to the target, as a companion would say it ("We will go straight about 10 meters,
+turn left through the doorway, then go about 4 meters to reach our target.").
+
+Each change of heading is binned into eight 45-degree sectors (tier2.md §5), measured from the
+heading the current leg started with so that gentle bends do not add up unspoken; straight legs
+merge; legs shorter than the profile's `min_leg` fold into the next one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from itertools import pairwise
+from typing import TYPE_CHECKING, Any
+
+from common.records import DecisionRecord, Plan, Waypoint
+from common.validation import RecordError
+from services.why.phrase_table import PhraseTable
+from services.why.wording import join_list
+
+if TYPE_CHECKING:
+    from services.why.profile import Profile
+
+_SECTOR = math.pi / 4
+_AROUND = 4
+
+
+@dataclass(frozen=True)
+class LandmarkPhrases:
+    """A landmark as spoken where the route turns, turns around, or passes it straight on."""
+
+    turn: str
+    around: str
+    passed: str
+
+    @classmethod
+    def from_toml(cls, data: dict[str, Any]) -> LandmarkPhrases:
+        return cls(turn=str(data["turn"]), around=str(data["around"]), passed=str(data["passed"]))
+
+
+@dataclass(frozen=True)
+class RouteWording:
+    """A profile's route grammar (the [route] table)."""
+
+    ours: str
+    ours_direct: str
+    #: Turns by sector 1 ... 7 (counter-clockwise: 1 = slightly left ... 7 = slightly right).
+    turns: tuple[str, ...]
+    #: A first leg straight on ("go straight {distance}"), and a leg after a turn.
+    straight_on: str
+    after_turn: str
+    #: Clauses joined: two as `join_two`, more with `join` and `join_last` before the last.
+    join: str
+    join_two: str
+    join_last: str
+    min_leg: float
+    #: The first leg's turn is measured from the robot's heading (else it is straight on).
+    first_leg_from_heading: bool
+    landmarks: dict[str, LandmarkPhrases]
+    other_landmark: LandmarkPhrases
+    #: planner -> words after each of its turns when no landmark is there ("at an intersection").
+    planner_turns: dict[str, str]
+    alternative: str | None = None
+    alternative_direct: str | None = None
+
+    @classmethod
+    def from_toml(cls, data: dict[str, Any]) -> RouteWording:
+        turns = tuple(str(t) for t in data["turns"])
+        if len(turns) != 7:
+            raise ValueError(f"route.turns: expected 7 phrases (sectors 1 ... 7), got {len(turns)}")
+        return cls(
+            ours=str(data["ours"]),
+            ours_direct=str(data["ours_direct"]),
+            turns=turns,
+            straight_on=str(data["straight_on"]),
+            after_turn=str(data["after_turn"]),
+            join=str(data["join"]),
+            join_two=str(data["join_two"]),
+            join_last=str(data["join_last"]),
+            min_leg=float(data["min_leg"]),
+            first_leg_from_heading=bool(data["first_leg_from_heading"]),
+            landmarks={
+                str(k).lower(): LandmarkPhrases.from_toml(v)
+                for k, v in data.get("landmarks", {}).items()
+            },
+            other_landmark=LandmarkPhrases.from_toml(data["other_landmark"]),
+            planner_turns={str(k): str(v) for k, v in data.get("planner_turns", {}).items()},
+            alternative=data.get("alternative"),
+            alternative_direct=data.get("alternative_direct"),
+        )
+
+    def landmark(self, name: str) -> LandmarkPhrases:
+        found = self.landmarks.get(name.lower())
+        if found is not None:
+            return found
+        other = self.other_landmark
+        return LandmarkPhrases(
+            turn=other.turn.format(landmark=name),
+            around=other.around.format(landmark=name),
+            passed=other.passed.format(landmark=name),
+        )
+
+
+@dataclass
+class Leg:
+    """A stretch of the route: the turn before it (sector 0 = straight on), its length, the
+    landmark where it turns, and landmarks it passes straight on."""
+
+    sector: int
+    length: float
+    turn_landmark: str = ""
+    passed: list[str] = field(default_factory=list)
+
+
+@dataclass
+class _Node:
+    x: float
+    y: float
+    landmark: str = ""
+    #: Landmarks of folded-away waypoints, passed on the leg that leaves this node.
+    passed: list[str] = field(default_factory=list)
+
+
+def _distance(a: _Node, b: _Node) -> float:
+    return math.hypot(b.x - a.x, b.y - a.y)
+
+
+def _sector(turn: float) -> int:
+    """The turn (radians, counter-clockwise) as one of 8 sectors centred on 0, 45, ... degrees."""
+    wrapped = math.atan2(math.sin(turn), math.cos(turn))
+    return math.floor(wrapped / _SECTOR + 0.5) % 8
+
+
+Point = tuple[float, float]
+
+
+def _nodes(start: Point, waypoints: list[Waypoint], target: Point, min_leg: float) -> list[_Node]:
+    """The route's corners, with waypoints closer than `min_leg` to the previous corner (or a
+    last corner closer than that to the target) folded away, their landmarks kept as passed."""
+    nodes = [_Node(*start)]
+    for point in waypoints:
+        node = _Node(point.x, point.y, point.landmark.strip())
+        if _distance(nodes[-1], node) < min_leg:
+            nodes[-1].passed += [node.landmark] if node.landmark else []
+            continue
+        nodes.append(node)
+    end = _Node(*target)
+    while len(nodes) > 1 and _distance(nodes[-1], end) < min_leg:
+        last = nodes.pop()
+        nodes[-1].passed += ([last.landmark] if last.landmark else []) + last.passed
+    nodes.append(end)
+    return nodes
+
+
+def route_legs(
+    pose: tuple[float, float, float],
+    waypoints: list[Waypoint],
+    target: Point,
+    min_leg: float,
+    from_heading: bool,
+) -> list[Leg]:
+    """The legs from the robot through the waypoints to the target; empty when the way is
+    direct (no waypoint is left once short legs are folded)."""
+    nodes = _nodes((pose[0], pose[1]), waypoints, target, min_leg)
+    if len(nodes) == 2:
+        return []
+    legs: list[Leg] = []
+    reference = pose[2]
+    for a, b in pairwise(nodes):
+        heading = math.atan2(b.y - a.y, b.x - a.x)
+        length = _distance(a, b)
+        sector = _sector(heading - reference) if legs or from_heading else 0
+        if legs and sector == 0:
+            leg = legs[-1]
+            leg.length += length
+            leg.passed += ([a.landmark] if a.landmark else []) + a.passed
+            continue
+        legs.append(Leg(sector, length, a.landmark if legs else "", list(a.passed)))
+        reference = heading
+    return legs
+
+
+def _words(*parts: str) -> str:
+    return " ".join(p for p in parts if p)
+
+
+def _unique(items: list[str]) -> list[str]:
+    return [x for i, x in enumerate(items) if x and x not in items[:i]]
+
+
+def describe_legs(
+    legs: list[Leg], wording: RouteWording, distances: PhraseTable, planner: str
+) -> str:
+    """The legs as the clauses of a route sentence, joined ("go straight about 10 meters, turn
+    left through the doorway, then go about 4 meters")."""
+    clauses: list[str] = []
+    for leg in legs:
+        distance = distances.phrase(leg.length)
+        passed = join_list(_unique([wording.landmark(x).passed for x in leg.passed]), True)
+        if leg.sector == 0:
+            clauses.append(_words(wording.straight_on.format(distance=distance), passed))
+            continue
+        if leg.turn_landmark:
+            phrases = wording.landmark(leg.turn_landmark)
+            at = phrases.around if leg.sector == _AROUND else phrases.turn
+        else:
+            at = wording.planner_turns.get(planner, "")
+        clauses.append(_words(wording.turns[leg.sector - 1], at))
+        clauses.append(_words(wording.after_turn.format(distance=distance), passed))
+    if len(clauses) == 1:
+        return clauses[0]
+    if len(clauses) == 2:
+        return clauses[0] + wording.join_two + clauses[1]
+    return wording.join.join(clauses[:-1]) + wording.join_last + clauses[-1]
+
+
+def _sentence(
+    legs: list[Leg], wording: RouteWording, distances: PhraseTable, planner: str, alternative: bool
+) -> str:
+    template = wording.alternative if alternative else wording.ours
+    direct = wording.alternative_direct if alternative else wording.ours_direct
+    assert template is not None and direct is not None
+    if not legs:
+        return direct
+    return template.format(steps=describe_legs(legs, wording, distances, planner))
+
+
+def _leg_stats(legs: list[Leg]) -> list[dict[str, Any]]:
+    return [
+        {"turn": leg.sector, "length": leg.length, "landmark": leg.turn_landmark,
+         "passed": list(leg.passed)}
+        for leg in legs
+    ]  # fmt: skip
+
+
+def _required(record: DecisionRecord) -> tuple[Plan, tuple[float, float, float], Point]:
+    plan = record.plan
+    if plan is None:
+        raise RecordError(
+            "no_plan",
+            f"plan: decision {record.decision} follows no plan, so there is no route to describe",
+            "plan",
+        )
+    if record.pose is None:
+        raise RecordError(
+            "no_pose",
+            f"pose: decision {record.decision} has no pose, so the route has no starting point",
+            "pose",
+        )
+    if record.target is None:
+        raise RecordError(
+            "no_target",
+            f"target: decision {record.decision} has no target, so the route has no end",
+            "target",
+        )
+    return plan, record.pose, record.target
+
+
+def route_answer(
+    record: DecisionRecord, profile: Profile
+) -> tuple[str, str | None, dict[str, Any]]:
+    """Our route (and, where the profile words it, the alternative's) with its legs as stats.
+
+    Raises RecordError naming `plan`, `pose` or `target` when the record lacks one.
+    """
+    plan, pose, target = _required(record)
+    wording = profile.route
+    remaining = plan.waypoints[plan.current :]
+    legs = route_legs(pose, remaining, target, wording.min_leg, wording.first_leg_from_heading)
+    ours = _sentence(legs, wording, profile.distances, plan.planner, alternative=False)
+    stats: dict[str, Any] = {"legs": _leg_stats(legs)}
+    theirs = None
+    if wording.alternative is not None and plan.alternative is not None:
+        other = route_legs(
+            pose, plan.alternative_waypoints, target, wording.min_leg,
+            wording.first_leg_from_heading,
+        )  # fmt: skip
+        theirs = _sentence(other, wording, profile.distances, plan.alternative, alternative=True)
+        stats["alternative_legs"] = _leg_stats(other)
+    return ours, theirs, stats
