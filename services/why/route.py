@@ -201,11 +201,11 @@ def describe_legs(
         if leg.sector == 0:
             clauses.append(_words(wording.straight_on.format(distance=distance), passed))
             continue
+        at = ""
         if leg.turn_landmark:
             phrases = wording.landmark(leg.turn_landmark)
             at = phrases.around if leg.sector == _AROUND else phrases.turn
-        else:
-            at = wording.planner_turns.get(planner, "")
+        at = at or wording.planner_turns.get(planner, "")
         clauses.append(_words(wording.turns[leg.sector - 1], at))
         clauses.append(_words(wording.after_turn.format(distance=distance), passed))
     if len(clauses) == 1:
