@@ -11,6 +11,7 @@ from typing import Any
 import msgspec
 
 from tests.common.test_records import INTERFACES_EXAMPLE
+from tests.why.plans import contrast, decision
 from tests.why.test_running_example import running_example
 
 
@@ -99,3 +100,44 @@ def test_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
     )
     assert done.returncode == 2
     assert b"cannot read" in done.stderr
+
+
+def test_plan_and_route_questions(tmp_path: Path) -> None:
+    followed = contrast(
+        {"distance": 6.0, "clearance": 0.0, "trails": 0.0},
+        {"distance": 0.0, "clearance": 4.0, "trails": 3.0},
+        length=14.0,
+        alternative_length=8.0,
+        waypoints=[(10.0, 0.0, "doorway")],
+    )
+    with_plan = msgspec.json.encode(decision(followed, target=(10.0, 4.0))).decode()
+    without = msgspec.json.encode(decision(None)).decode()
+    path = tmp_path / "decisions.jsonl"
+    path.write_text(with_plan + "\n" + without + "\n")
+    status, (line, error) = run("--records", str(path), "--question", "plan")
+    assert status == 1
+    assert line["answers"] == {
+        "plan": {
+            "why": "Although there may be a way that is about 6 meters shorter, I think my way is "
+            "better because it keeps us away from walls and follows a route I know.",
+            "confidence": "I'm only somewhat sure about my way, because the other way I found "
+            "is almost as good.",
+        }
+    }
+    assert line["stats"]["score_difference_sum"] == 1.0
+    assert error == {
+        "error": "no_plan",
+        "message": "plan: decision 42 follows no plan, so there is no route to explain",
+        "line": 2,
+    }
+    status, (line, _) = run("--records", str(path), "--question", "route")
+    assert line["answers"] == {
+        "route": "We will go straight about 10 meters, turn left through the doorway, then go "
+        "about 4 meters to reach our target."
+    }
+    status, (line,) = run(
+        "--record", "-", "--question", "route", "--profile", "semaforr-2021",
+        stdin=with_plan.encode(),
+    )  # fmt: skip
+    assert status == 0
+    assert line["answers"]["route_alternative"] == "We could go directly to our target."
