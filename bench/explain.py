@@ -1,7 +1,8 @@
 """Benchmark: Why's answers for one tier-3 decision, and `whynav explain` throughput.
 
 A tier-3 decision with the paper's 11 Advisors commenting on 9 candidates (eight turns
-and the pause), strengths rescaled per Advisor to [0, 10] as the controller does.
+and the pause), strengths rescaled per Advisor to [0, 10] as the controller does; the same
+decision following a plan (five planners, eight waypoints) for the plan and route questions.
 Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/explain.py`.
 """
 
@@ -20,12 +21,14 @@ from pathlib import Path
 import msgspec
 
 from common.benchmarks import latency, write_results
-from common.records import DecisionRecord
+from common.records import DecisionRecord, Plan, Waypoint
 from services.why.explainer import answer
 from services.why.profile import PROFILES, load_profile
 
 ADVISORS = ["Greedy", "ElbowRoom", "BigStep", "Explorer", "GoAround", "Access", "Convey",
             "Enter", "Exit", "Trailer", "Unlikely"]  # fmt: skip
+PLANNERS = ["distance", "regions", "trails", "conveyors", "skeleton"]
+LANDMARKS = ["", "doorway", "corner"]
 
 
 def decision(rng: random.Random, number: int, profile: str) -> DecisionRecord:
@@ -49,17 +52,45 @@ def decision(rng: random.Random, number: int, profile: str) -> DecisionRecord:
     )
 
 
-def in_process(profile_name: str, records: list[DecisionRecord], repeats: int) -> dict[str, float]:
-    """Milliseconds for every answer (why, confidence, why-not for every alternative)."""
+def _route(rng: random.Random) -> list[Waypoint]:
+    return [Waypoint(rng.uniform(-40, 40), rng.uniform(-40, 40), rng.choice(LANDMARKS))
+            for _ in range(8)]  # fmt: skip
+
+
+def planned(rng: random.Random, number: int, profile: str) -> DecisionRecord:
+    """The tier-3 decision following a plan: every planner's scores and costs of both plans."""
+    record = decision(rng, number, profile)
+    followed = Plan(
+        id=1, planner=rng.choice(PLANNERS), waypoints=_route(rng), current=rng.randint(0, 8),
+        length=rng.uniform(10, 80),
+        scores={p: rng.uniform(0, 10) for p in PLANNERS},
+        costs={p: rng.uniform(-100, 100) for p in PLANNERS},
+        alternative=rng.choice(PLANNERS),
+        alternative_scores={p: rng.uniform(0, 10) for p in PLANNERS},
+        alternative_costs={p: rng.uniform(-100, 100) for p in PLANNERS},
+        alternative_length=rng.uniform(10, 80), alternative_waypoints=_route(rng),
+    )  # fmt: skip
+    pose = (rng.uniform(-40, 40), rng.uniform(-40, 40), rng.uniform(-3, 3))
+    target = (rng.uniform(-40, 40), rng.uniform(-40, 40))
+    return msgspec.structs.replace(
+        record, plan=followed, plan_active=True, pose=pose, target=target
+    )
+
+
+def in_process(
+    profile_name: str, records: list[DecisionRecord], repeats: int, question: str = "all"
+) -> dict[str, float]:
+    """Milliseconds for the question's answers ("all": why, confidence, why-not for every
+    alternative)."""
     profile = load_profile(profile_name)
     for record in records[:200]:
-        answer(record, profile, "all", None)
+        answer(record, profile, question, None)
     samples: list[float] = []
     clock = time.perf_counter_ns
     for i in range(repeats):
         record = records[i % len(records)]
         start = clock()
-        answer(record, profile, "all", None)
+        answer(record, profile, question, None)
         samples.append((clock() - start) / 1e6)
     return latency(samples)
 
@@ -110,6 +141,12 @@ def main() -> int:
         results[f"in_process_{profile}"] = figures
         print(f"in-process all answers [{profile}]: median {figures['median_ms']:.4f} ms, "
               f"p99 {figures['p99_ms']:.4f} ms (goal: median <= 0.25 ms)")  # fmt: skip
+        following = [planned(rng, i, profile) for i in range(1000)]
+        for question in ("plan", "route"):
+            figures = in_process(profile, following, args.repeats, question)
+            results[f"in_process_{question}_{profile}"] = figures
+            print(f"in-process question={question} [{profile}]: median "
+                  f"{figures['median_ms']:.4f} ms, p99 {figures['p99_ms']:.4f} ms")  # fmt: skip
     records = [decision(rng, i, "paper") for i in range(args.lines)]
     cli = command_line(records, "paper")
     results["command_line_paper"] = cli
