@@ -22,6 +22,7 @@ from services.why.wording import join_list
 if TYPE_CHECKING:
     from services.why.profile import Profile
 
+Point = tuple[float, float]
 _SECTOR = math.pi / 4
 _AROUND = 4
 
@@ -130,9 +131,6 @@ def _sector(turn: float) -> int:
     """The turn (radians, counter-clockwise) as one of 8 sectors centred on 0, 45, ... degrees."""
     wrapped = math.atan2(math.sin(turn), math.cos(turn))
     return math.floor(wrapped / _SECTOR + 0.5) % 8
-
-
-Point = tuple[float, float]
 
 
 def _nodes(start: Point, waypoints: list[Waypoint], target: Point, min_leg: float) -> list[_Node]:

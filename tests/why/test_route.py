@@ -80,6 +80,12 @@ def test_turn_around_at_a_doorway() -> None:
     )
 
 
+def test_two_clauses_a_turn_then_one_straight_leg() -> None:
+    assert route([(5, 0), (10, 0.1)], (15, 0), pose=(0, 0, math.pi / 2)) == (
+        "We will turn right, then go about 15 meters to reach our target."
+    )
+
+
 def test_first_leg_turns_from_the_robots_heading() -> None:
     assert route([(10, 0, "doorway")], (10, 4), pose=(0, 0, math.pi / 2)) == (
         "We will turn right, go about 10 meters, turn left through the doorway, then go about "
