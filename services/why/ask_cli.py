@@ -19,7 +19,7 @@ from common.units import angle, finite
 from common.zenoh_conf import add_zenoh_arguments, client_config
 
 #: What `ask` accepts (both spellings of the hyphenated ones) -> the query's question.
-QUESTIONS = ("why", "why-not", "confidence", "what-if", "all")
+QUESTIONS = ("why", "why-not", "confidence", "what-if", "all", "plan", "route")
 ACCEPTED = (*QUESTIONS, "why_not", "what_if", "how-sure")
 FOLLOW_CAPACITY = 10_000
 
@@ -29,7 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "Ask the robot about its decisions. why: why it did that; why-not ALTERNATIVE: why not "
         "something else (an action such as left:2, or plain words: 'turn left', 'stop', 'go "
         "straight'); confidence: how sure it is; what-if --x --y [--theta]: what it would do "
-        "there; all: everything about one decision."
+        "there; all: everything about one decision; plan: why it goes this way (tier 2); "
+        "route: which way it is going."
     )
     parser.add_argument(
         "question",
@@ -144,6 +145,16 @@ def lines_of(e: Explanation, question: str, alternative: str | None = None) -> I
         for line in a.why_not or ():
             if alternative is None or line.action == alternative:
                 yield f"  why not {line.action}: {line.text}"
+    if question == "plan" and a.plan is not None:
+        yield f"  why this way: {a.plan.why}"
+        for label, text in (("why mine", a.plan.preference), ("why not yours", a.plan.why_not)):
+            if text:
+                yield f"  {label}: {text}"
+        yield f"  how sure: {a.plan.confidence}"
+    if question == "route":
+        for label, text in (("route", a.route), ("the other way", a.route_alternative)):
+            if text:
+                yield f"  {label}: {text}"
 
 
 def main(args: argparse.Namespace) -> int:

@@ -52,7 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--question", default="all", type=canonical_question, choices=OFFLINE_QUESTIONS,
-        help="why, why_not (or why-not), confidence, or all (default: %(default)s)",
+        help="why, why_not (or why-not), confidence, all (= why, confidence and why_not), "
+        "plan (why this route), route (which way); plan and route need a record with a plan",
     )  # fmt: skip
     parser.add_argument("--format", default="json", choices=("json", "text"),
                         help="one JSON object a line, or text for a person")  # fmt: skip

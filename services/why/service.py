@@ -19,7 +19,14 @@ from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.why.answers import explain
-from services.why.explainer import answers_for, check_question, explanation_of, profile_named
+from services.why.explainer import (
+    PLAN_QUESTIONS,
+    answer,
+    answers_for,
+    check_question,
+    explanation_of,
+    profile_named,
+)
 from services.why.index import DecisionIndex
 
 log = logging.getLogger("whynav.why")
@@ -100,6 +107,10 @@ class WhyCore:
         if ask.question == "what_if":
             return self._what_if(ask)
         record = ask.record if ask.record is not None else self.index.find(ask.decision)
+        if ask.question in PLAN_QUESTIONS:  # not among the answers made on arrival
+            explained, answers = answer(record, profile, ask.question, None)
+            return explanation_of(record, ask.question, profile.name, explained.tier, answers,
+                                  explained.stats)  # fmt: skip
         stored = self.index.explanation(record) if ask.record is None else None
         if stored is not None and profile.name == stored.profile and ask.alternative is None:
             answers = _pick(stored.answers, ask.question)
