@@ -28,12 +28,27 @@ class _Pose(msgspec.Struct):
 class Run:
     aggregate: Aggregate = field(default_factory=Aggregate)
     events: list[TaskEvent] = field(default_factory=list)
-    #: task -> positions of its decisions, in order
-    paths: dict[int, list[tuple[float, float]]] = field(default_factory=dict)
+    #: task -> decision id -> position (the subscriptions are not ordered with each other,
+    #: so positions are put in order by id when the run is done)
+    positions: dict[int, dict[int, tuple[float, float]]] = field(default_factory=dict)
     explained: int = 0
     decided: int = 0
     wall_s: float = 0.0
     stack: Path | None = None
+
+    @property
+    def paths(self) -> dict[int, list[tuple[float, float]]]:
+        """task -> the positions of its decisions in order, ending where it ended."""
+        ends = {e.task: e.pose for e in self.events if e.kind in ("reached", "abandoned")}
+        out: dict[int, list[tuple[float, float]]] = {}
+        for task in sorted({*self.positions, *ends}):
+            steps = self.positions.get(task, {})
+            path = [steps[i] for i in sorted(steps)]
+            end = ends.get(task)
+            if end is not None:
+                path.append((end[0], end[1]))
+            out[task] = path
+        return out
 
 
 def _bar(run: Run, total: int, began: float) -> str:
@@ -62,9 +77,9 @@ def collect(options: StackOptions, total: int, folder: Path, timeout: float) -> 
     with watched(options, folder, TOPICS) as (stack, watch):
         run.stack = stack.run_folder
         deadline = began + timeout
-        finished = False
+        last: int | None = None  # the mission's last decision id, once it is done
         while time.monotonic() < deadline:
-            if finished and run.explained >= run.decided:
+            if last is not None and run.explained >= last and run.decided >= last:
                 break
             message = watch.take(0.5)
             if message is None:
@@ -77,15 +92,14 @@ def collect(options: StackOptions, total: int, folder: Path, timeout: float) -> 
                 p = pose.decode(payload)
                 run.decided += 1
                 if p.task is not None and p.pose is not None:
-                    run.paths.setdefault(p.task, []).append((p.pose[0], p.pose[1]))
+                    run.positions.setdefault(p.task, {})[p.decision] = (p.pose[0], p.pose[1])
             else:
                 event = task.decode(payload)
                 run.events.append(event)
-                if event.kind in ("reached", "abandoned") and event.pose is not None:
-                    run.paths.setdefault(event.task, []).append((event.pose[0], event.pose[1]))
+                if event.kind in ("reached", "abandoned"):
                     print(_bar(run, total, began), end="", file=sys.stderr, flush=True)
                 if event.kind == "mission_done":
-                    finished = True
+                    last = event.decision
                     deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
         print(file=sys.stderr)
     run.wall_s = time.monotonic() - began

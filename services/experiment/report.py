@@ -57,8 +57,9 @@ def navigation(world: World, run: Run) -> dict[str, Any]:
     targets = [e.target or (0.0, 0.0) for e in outcomes]
     shortest = graph.distances(starts, targets).diagonal() if outcomes else np.zeros(0)
     legs = []
+    paths = run.paths
     for e, start, best in zip(outcomes, starts, shortest, strict=True):
-        path = [start, *run.paths.get(e.task, [])]
+        path = [start, *paths.get(e.task, [])]
         leg: dict[str, Any] = {"task": e.task, "target": list(e.target or ()), "outcome": e.kind,
                                "decisions": e.decisions, "path_m": _length(path),
                                "shortest_m": float(best)}  # fmt: skip
@@ -90,8 +91,9 @@ def versions() -> dict[str, str]:
 
 def plot_paths(world: World, run: Run, legs: list[dict[str, Any]], out: Path) -> None:
     fig, ax = floor_axes(world, linewidth=0.5)
+    paths = run.paths
     for leg in legs:
-        path = run.paths.get(leg["task"], [])
+        path = paths.get(leg["task"], [])
         if len(path) > 1:
             xs, ys = zip(*path, strict=True)
             color = "tab:blue" if leg["outcome"] == "reached" else "tab:red"

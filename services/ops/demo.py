@@ -100,29 +100,33 @@ class Tally:
 
 
 def follow(watch: Watch, show: Show, tally: Tally, deadline: float) -> None:
-    """Show every message until the mission is done and its last decision explained."""
+    """Show every message until the mission is done and its last decision explained. The
+    two subscriptions are not ordered with each other, so a task event waits until the
+    explanations of the decisions before it have been shown."""
     explanation = msgspec.msgpack.Decoder(Explanation)
     task = msgspec.msgpack.Decoder(TaskEvent)
+    pending: list[TaskEvent] = []
+    shown = 0  # the highest decision id shown
     last: int | None = None  # the mission's last decision, once it is done
-    seen: set[int] = set()
     while time.monotonic() < deadline:
         message = watch.take(0.5)
-        if message is None:
-            continue
-        kind, payload = message
-        if kind == "why":
-            e = explanation.decode(payload)
-            tally.explained.append(e)
-            seen.add(e.decision)
-            show.decision(e)
-        else:
-            event = task.decode(payload)
-            tally.events.append(event)
-            _announce(show, event, tally)
-            if event.kind == "mission_done":
-                last = event.decision
-                deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
-        if last is not None and (last == 0 or last in seen):
+        if message is not None:
+            kind, payload = message
+            if kind == "why":
+                e = explanation.decode(payload)
+                tally.explained.append(e)
+                shown = max(shown, e.decision)
+                show.decision(e)
+            else:
+                event = task.decode(payload)
+                tally.events.append(event)
+                pending.append(event)
+                if event.kind == "mission_done":
+                    last = event.decision
+                    deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
+        while pending and (pending[0].decision <= shown or message is None):
+            _announce(show, pending.pop(0), tally)
+        if last is not None and shown >= last and not pending:
             return
 
 

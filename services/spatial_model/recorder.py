@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 from common.records import DecisionRecord, LaserGeometry, TaskEvent
 from services.spatial_model.experience import States, states_of
 
+#: How many handed-over tasks are remembered (to drop their late records).
+FINISHED_KEPT = 10_000
+
 
 @dataclass
 class TaskRecorder:
@@ -20,6 +23,9 @@ class TaskRecorder:
     scans: dict[tuple[str, int], dict[int, list[float]]] = field(default_factory=dict)
     #: (run, task) -> the geometry of its scans
     lasers: dict[tuple[str, int], LaserGeometry] = field(default_factory=dict)
+    #: Tasks already handed over, newest last (bounded): a late record of one is dropped
+    #: instead of starting a buffer nobody will empty.
+    finished: dict[tuple[str, int], None] = field(default_factory=dict)
 
     def add(self, record: DecisionRecord) -> None:
         """Keep a decision state; records without a pose, a scan or its geometry teach
@@ -27,6 +33,8 @@ class TaskRecorder:
         if record.task is None or record.pose is None or not record.scan or record.laser is None:
             return
         key = (record.run, record.task)
+        if key in self.finished:
+            return
         self.poses.setdefault(key, {})[record.decision] = record.pose
         self.scans.setdefault(key, {})[record.decision] = record.scan
         self.lasers.setdefault(key, record.laser)
@@ -40,6 +48,9 @@ class TaskRecorder:
     def finish(self, event: TaskEvent) -> States | None:
         """The reached task's states in decision order, ending with its final state."""
         key = (event.run, event.task)
+        self.finished[key] = None
+        while len(self.finished) > FINISHED_KEPT:
+            del self.finished[next(iter(self.finished))]
         poses = self.poses.pop(key, {})
         scans = self.scans.pop(key, {})
         laser = self.lasers.pop(key, None) or event.laser

@@ -58,3 +58,13 @@ def test_tasks_of_different_runs_are_kept_apart() -> None:
     states = recorder.finish(reached(first))
     assert states is not None and len(states) == len(WALK) + 1
     assert ("b", 0) in recorder.poses
+
+
+def test_a_late_record_of_a_finished_task_is_dropped() -> None:
+    recorder = TaskRecorder()
+    records = walk_records()
+    for record in records[:-1]:
+        recorder.add(record)
+    recorder.finish(reached(records))
+    recorder.add(records[-1])  # it arrives after the task's end
+    assert not recorder.poses and not recorder.scans
