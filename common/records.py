@@ -8,6 +8,7 @@ and the version are optional on input.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Final, Literal
 
 import msgspec
@@ -39,6 +40,23 @@ def canonical_question(text: str) -> str:
     return QUESTION_ALIASES.get(key, key)
 
 
+class Record(msgspec.Struct, tag_field="type", kw_only=True, omit_defaults=True):
+    """What every record on the wire shares: a "type" tag naming it (each subclass gives its
+    own) and a schema version. Fields a newer writer added are read past (interfaces: new
+    fields get defaults, so old readers keep working)."""
+
+    version: int = SCHEMA_VERSION
+
+
+class Request(Record, forbid_unknown_fields=True):
+    """A request someone may write by hand: an unknown field (a typo such as "alternatve")
+    is an error naming it, never silently ignored."""
+
+
+class Part(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """A piece of a record (untagged)."""
+
+
 class LaserGeometry(msgspec.Struct, frozen=True, kw_only=True):
     """How a scan's ranges map to bearings: beam i points at angle_min + i * angle_increment
     (rad, relative to the heading); ranges are capped at range_max (m). It travels with the
@@ -63,7 +81,7 @@ class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     landmark: str = ""
 
 
-class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
+class Plan(Part):
     """The tier-2 plan a decision followed: the chosen route, how the planners scored it, and
     the strongest alternative, so that Why can say why this way and which way."""
 
@@ -96,9 +114,7 @@ class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
     planning_ms: float = 0.0
 
 
-class DecisionRecord(
-    msgspec.Struct, tag="decision_record", tag_field="type", kw_only=True, omit_defaults=True
-):
+class DecisionRecord(Record, tag="decision_record"):
     """One SemaFORR decision: what was chosen, among what, and every Advisor's comment."""
 
     decision: int
@@ -126,15 +142,12 @@ class DecisionRecord(
     timings: dict[str, float] = {}
     #: The tier-2 plan this decision followed (the `plan` controller profile), else None.
     plan: Plan | None = None
-    version: int = SCHEMA_VERSION
 
 
 TaskEventKind = Literal["started", "reached", "abandoned", "mission_done"]
 
 
-class TaskEvent(
-    msgspec.Struct, tag="task_event", tag_field="type", kw_only=True, omit_defaults=True
-):
+class TaskEvent(Record, tag="task_event"):
     """A target's life: started, reached, abandoned (out of decisions), or the mission done."""
 
     kind: TaskEventKind
@@ -151,25 +164,45 @@ class TaskEvent(
     pose: tuple[float, float, float] | None = None
     scan: list[float] | None = None
     laser: LaserGeometry | None = None
-    version: int = SCHEMA_VERSION
 
 
-class ExplainRequest(
-    msgspec.Struct, tag="explain_request", tag_field="type", kw_only=True, omit_defaults=True
-):
-    """A question about one decision (by id, `latest`, or an inline record)."""
+#: Every spelling of a question a request may use (canonical_question maps it to its name).
+QuestionSpelling = Literal[
+    "why", "why_not", "confidence", "what_if", "all", "plan", "route",
+    "why-not", "whynot", "what-if", "whatif", "how-sure", "how_sure", "sure",
+    "why-this-way", "which-way",
+]  # fmt: skip
+WhyProfileName = Literal["paper", "semaforr-2021"]
+ReplyFormat = Literal["json", "msgpack", "text"]
+
+
+class ExplainRequest(Request, tag="explain_request"):
+    """A question about one decision (by id, `latest`, or an inline record). Decoding checks
+    it: the question's spelling, the profile, the format, finite numbers."""
 
     decision: int | str | None = None
-    question: str = "all"
+    question: QuestionSpelling = "all"
     alternative: str | None = None
     x: float | None = None
     y: float | None = None
     theta: float | None = None
     target: tuple[float, float] | None = None
-    profile: str = "paper"
-    format: str = "json"
+    profile: WhyProfileName = "paper"
+    format: ReplyFormat = "json"
     record: DecisionRecord | None = None
-    version: int = SCHEMA_VERSION
+
+    def __post_init__(self) -> None:
+        self.question = canonical_question(self.question)  # type: ignore[assignment]
+        for name in ("x", "y", "theta"):
+            value = getattr(self, name)
+            if value is not None and not math.isfinite(value):
+                raise ValueError(f"{name}: must be a finite number, not {value!r}")
+        if self.target is not None and not all(math.isfinite(v) for v in self.target):
+            raise ValueError(f"target: must be finite numbers, not {list(self.target)!r}")
+        if isinstance(self.decision, str) and self.decision != "latest":
+            if not self.decision.strip().isdigit():
+                raise ValueError(f"decision: an id or 'latest', not {self.decision[:40]!r}")
+            self.decision = int(self.decision)
 
 
 class WhyNotAnswer(msgspec.Struct, frozen=True):
@@ -179,7 +212,7 @@ class WhyNotAnswer(msgspec.Struct, frozen=True):
     text: str
 
 
-class PlanAnswer(msgspec.Struct, kw_only=True, omit_defaults=True):
+class PlanAnswer(Part):
     """The answer to "Why are you going this way?": why this route rather than the strongest
     alternative, and how sure the robot is of it."""
 
@@ -191,7 +224,7 @@ class PlanAnswer(msgspec.Struct, kw_only=True, omit_defaults=True):
     why_not: str | None = None
 
 
-class Answers(msgspec.Struct, kw_only=True, omit_defaults=True):
+class Answers(Part):
     """The answers; a question that was not asked is left out."""
 
     why: str | None = None
@@ -205,9 +238,7 @@ class Answers(msgspec.Struct, kw_only=True, omit_defaults=True):
     route_alternative: str | None = None
 
 
-class Explanation(
-    msgspec.Struct, tag="explanation", tag_field="type", kw_only=True, omit_defaults=True
-):
+class Explanation(Record, tag="explanation"):
     """Answers to one question (or all) about one decision, with their statistics."""
 
     decision: int
@@ -226,16 +257,14 @@ class Explanation(
     target: tuple[float, float] | None = None
     pose: tuple[float, float, float] | None = None
     action: str | None = None
-    version: int = SCHEMA_VERSION
 
 
-class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, omit_defaults=True):
+class ErrorReply(Record, tag="error"):
     """The answer to a request that cannot be served: a code, and a message naming the field."""
 
     error: str
     message: str
     field: str | None = None
-    version: int = SCHEMA_VERSION
 
 
 def normalize_tier(value: str | float) -> str | None:
@@ -264,9 +293,7 @@ class Pose(msgspec.Struct, frozen=True, array_like=True):
     theta: float
 
 
-class SensorState(
-    msgspec.Struct, tag="sensor_state", tag_field="type", kw_only=True, omit_defaults=True
-):
+class SensorState(Record, tag="sensor_state"):
     """What the robot senses after an action: its pose and one laser scan."""
 
     pose: Pose
@@ -279,7 +306,6 @@ class SensorState(
     #: Counts actions and resets, so a reader can tell states apart.
     seq: int
     world: str = ""
-    version: int = SCHEMA_VERSION
 
     @property
     def laser(self) -> LaserGeometry:
@@ -289,7 +315,7 @@ class SensorState(
         )  # fmt: skip
 
 
-class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True):
+class ActResult(Record, tag="act_result"):
     """The outcome of one action: how far it really went, whether a wall stopped it."""
 
     action: str
@@ -298,18 +324,14 @@ class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True
     collided: bool
     time: float
     state: SensorState
-    version: int = SCHEMA_VERSION
 
 
-class ResetRequest(
-    msgspec.Struct, tag="reset_request", tag_field="type", kw_only=True, omit_defaults=True
-):
+class ResetRequest(Request, tag="reset_request"):
     """Put the robot at a pose (default: the world's start), optionally in a new world."""
 
     pose: Pose | None = None
     #: A whole `semaforr-world/1` object, or None to keep the current world.
     world: dict[str, Any] | None = None
-    version: int = SCHEMA_VERSION
 
 
 # ----------------------------------------------------------------------------- the spatial model
@@ -331,7 +353,7 @@ class Door(msgspec.Struct, frozen=True, array_like=True):
     strength: int
 
 
-class Region(msgspec.Struct, kw_only=True):
+class Region(Part):
     """A circle of free space: centre, radius (the clearance at the centre), exits, doors."""
 
     x: float
@@ -350,13 +372,11 @@ class Marker(msgspec.Struct, frozen=True, kw_only=True):
     ranges: list[float]
 
 
-class Trail(msgspec.Struct, kw_only=True):
+class Trail(Part):
     markers: list[Marker]
 
 
-class SpatialModel(
-    msgspec.Struct, tag="spatial_model", tag_field="type", kw_only=True, omit_defaults=True
-):
+class SpatialModel(Record, tag="spatial_model"):
     """SemaFORR's learned model: regions with exits and doors, trails, conveyors, skeleton."""
 
     revision: int = 0
@@ -374,4 +394,3 @@ class SpatialModel(
     laser: LaserGeometry | None = None
     #: The learner's dead-end test (semaforr.md §9.8): exits spread less than this (rad).
     dead_end_spread: float = 1.5707963267948966
-    version: int = SCHEMA_VERSION

@@ -12,7 +12,7 @@ from urllib.parse import unquote
 
 import msgspec
 
-from common.validation import RecordError
+from common.validation import RecordError, field_of
 
 T = TypeVar("T")
 
@@ -63,9 +63,34 @@ def error_payload(error: RecordError) -> bytes:
     return _encoder.encode(error.reply())
 
 
+#: How deep a JSON or MessagePack document may nest (the records nest a few levels).
+MAX_DEPTH = 64
+
+
+def _depth_ok(data: bytes) -> bool:
+    """No more than MAX_DEPTH open brackets at once (a cheap scan, before any decoding, so a
+    50,000-deep document is refused plainly instead of exhausting the decoder's stack)."""
+    depth = 0
+    for byte in data:
+        if byte in (0x7B, 0x5B):  # { [
+            depth += 1
+            if depth > MAX_DEPTH:
+                return False
+        elif byte in (0x7D, 0x5D):
+            depth -= 1
+    return True
+
+
+def _invalid(error: msgspec.ValidationError) -> RecordError:
+    field = field_of(error)
+    message = str(error).rsplit(" - at `$", 1)[0][:200]
+    return RecordError("invalid_payload", f"{field or 'payload'}: {message}", field or "payload")
+
+
 def decode_payload(request: Request, kind: type[T]) -> T:
     """The request's payload as `kind`, from JSON or MessagePack: by its encoding, else by
-    its first byte (a JSON object starts with "{"; a MessagePack map never does)."""
+    its first byte (a JSON object starts with "{"; a MessagePack map never does). Errors name
+    the field at fault and quote at most a short piece of what they refuse."""
     data = request.payload or b""
     if "json" in request.encoding:
         first = "json"
@@ -73,6 +98,9 @@ def decode_payload(request: Request, kind: type[T]) -> T:
         first = "msgpack"
     else:
         first = "json" if data.lstrip()[:1] in (b"{", b"[") else "msgpack"
+    if first == "json" and not _depth_ok(data):
+        raise RecordError("too_deep", f"payload: nested deeper than {MAX_DEPTH} levels",
+                          "payload")  # fmt: skip
     errors: list[str] = []
     for codec in (first, "msgpack" if first == "json" else "json"):
         try:
@@ -81,17 +109,20 @@ def decode_payload(request: Request, kind: type[T]) -> T:
             return msgspec.msgpack.decode(data, type=kind)
         except msgspec.ValidationError as e:
             if codec == first:
-                raise RecordError("invalid_payload", f"payload: {e}", "payload") from None
-            errors.append(f"{codec}: {e}")
+                raise _invalid(e) from None
+            errors.append(f"{codec}: {str(e)[:120]}")
+        except RecursionError:
+            raise RecordError("too_deep", f"payload: nested deeper than {MAX_DEPTH} levels",
+                              "payload") from None  # fmt: skip
         except msgspec.DecodeError as e:
-            if codec == "json":
+            if codec == "json" and _depth_ok(data):
                 try:  # NaN and Infinity, as Python writes them: read, so the check names the field
                     return msgspec.convert(json.loads(data), kind)
                 except msgspec.ValidationError as invalid:
-                    raise RecordError("invalid_payload", f"payload: {invalid}", "payload") from None
-                except ValueError:
+                    raise _invalid(invalid) from None
+                except (ValueError, RecursionError):
                     pass
-            errors.append(f"{codec}: {e}")
+            errors.append(f"{codec}: {str(e)[:120]}")
     raise RecordError(
         "malformed_payload",
         "payload: neither MessagePack nor JSON (" + "; ".join(errors) + ")",

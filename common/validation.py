@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any
 
 import msgspec
@@ -35,14 +36,19 @@ class RecordError(ValueError):
         return ErrorReply(error=self.code, message=self.message, field=self.field)
 
 
-def _field_of(error: msgspec.ValidationError) -> str | None:
-    """The `$.a.b` path msgspec puts at the end of its messages, as `a.b`."""
+def field_of(error: msgspec.ValidationError) -> str | None:
+    """The `$.a.b` path msgspec puts at the end of its messages, as `a.b`; for a check of the
+    record's own (`__post_init__`, no path) the field its message starts with ("x: ...")."""
     text = str(error)
     marker = " - at `$"
     if marker not in text:
-        return None
+        named = _NAMED.match(text)
+        return named.group(1) if named else None
     path = text.rsplit(marker, 1)[1].rstrip("`")
     return path.lstrip(".") or None
+
+
+_NAMED = re.compile(r"^([a-z_]+): ")
 
 
 def _is_number(value: object) -> bool:
@@ -80,7 +86,7 @@ def _mapping_culprit(obj: Any, top: str) -> str | None:
 
 
 def _invalid(error: msgspec.ValidationError, obj: Any) -> RecordError:
-    field = _field_of(error)
+    field = field_of(error)
     if field is not None and "[...]" in field:
         field = _mapping_culprit(obj, field.split("[", 1)[0]) or field
     message = str(error).rsplit(" - at `$", 1)[0]

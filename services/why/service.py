@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import time
 from collections.abc import Callable
 
@@ -13,8 +12,8 @@ import msgspec
 
 from common.clients.controller import FETCH_CHUNK, ControllerClient
 from common.exit_codes import NO_ROUTER, OK
-from common.records import QUESTIONS, Answers, DecisionRecord, ExplainRequest, Explanation
-from common.requests import JSON, MSGPACK, Reply, Request, decode_payload
+from common.records import Answers, DecisionRecord, ExplainRequest, Explanation
+from common.requests import JSON, MSGPACK, Reply, Request
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
@@ -23,11 +22,11 @@ from services.why.explainer import (
     PLAN_QUESTIONS,
     answer,
     answers_for,
-    check_question,
     explanation_of,
     profile_named,
 )
 from services.why.index import DecisionIndex
+from services.why.request import parse_request
 
 log = logging.getLogger("whynav.why")
 FORMATS = ("json", "msgpack", "text")
@@ -42,45 +41,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--catch-up-wait", type=float, default=5.0, metavar="S",
         help="at start, how long to wait for the controller to fetch what was missed",
     )  # fmt: skip
-
-
-def _number(text: str, field: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise RecordError("bad_parameter", f"{field}: {text!r} is not a number", field) from None
-    if not math.isfinite(value):
-        raise RecordError("bad_parameter", f"{field}: {text!r} is not finite", field)
-    return value
-
-
-def parse_request(request: Request) -> ExplainRequest:
-    """An ExplainRequest from a JSON or MessagePack payload, or from selector parameters."""
-    if request.payload:
-        ask = decode_payload(request, ExplainRequest)
-    else:
-        p = request.parameters
-        target = None
-        if "target" in p:
-            parts = p["target"].split(",")
-            if len(parts) != 2:
-                raise RecordError("bad_parameter", "target: expected X,Y", "target")
-            target = (_number(parts[0], "target"), _number(parts[1], "target"))
-        decision: int | str | None = p.get("decision")
-        ask = ExplainRequest(
-            decision=decision, question=p.get("question", "all"),
-            alternative=p.get("alternative"),
-            x=_number(p["x"], "x") if "x" in p else None,
-            y=_number(p["y"], "y") if "y" in p else None,
-            theta=_number(p["theta"], "theta") if "theta" in p else None,
-            target=target, profile=p.get("profile", "paper"), format=p.get("format", "json"),
-        )  # fmt: skip
-    ask.question = check_question(ask.question, QUESTIONS)
-    if ask.format not in FORMATS:
-        raise RecordError("unknown_format", f"format: {ask.format!r}; expected json, msgpack or "
-                          "text", "format")  # fmt: skip
-    profile_named(ask.profile)
-    return ask
 
 
 class WhyCore:

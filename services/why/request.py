@@ -1,0 +1,79 @@
+"""An explain request, however it came: a JSON or MessagePack payload, or selector parameters
+alone; decoded and checked in one way, with errors that name the field and say what it may be."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import msgspec
+
+from common.records import QUESTIONS, ExplainRequest
+from common.requests import Request, decode_payload
+from common.validation import RecordError, field_of
+from services.why.profile import PROFILES
+
+#: field -> (error code, what it may be), for the fields whose values are a closed set.
+_CHOICES = {
+    "question": ("unknown_question", f"expected one of {', '.join(QUESTIONS)} (or why-not, "
+                 "what-if, how-sure)"),
+    "format": ("unknown_format", "expected json, msgpack or text"),
+    "profile": ("unknown_profile", f"expected one of {', '.join(PROFILES)}"),
+}  # fmt: skip
+#: Selector parameters that are numbers.
+_NUMBERS = ("x", "y", "theta")
+
+
+def _from_parameters(parameters: dict[str, str]) -> dict[str, Any]:
+    fields = ExplainRequest.__struct_fields__
+    data: dict[str, Any] = {k: v for k, v in parameters.items() if k in fields}
+    if "question" in data:  # people type WHY-NOT too
+        data["question"] = data["question"].strip().lower()
+    for name in _NUMBERS:
+        if name in data:
+            try:
+                data[name] = float(data[name])
+            except ValueError:
+                raise RecordError("bad_parameter", f"{name}: {data[name][:40]!r} is not a number",
+                                  name) from None  # fmt: skip
+    if "target" in data:
+        parts = data["target"].split(",")
+        try:
+            data["target"] = [float(parts[0]), float(parts[1])]
+            if len(parts) != 2:
+                raise ValueError
+        except (ValueError, IndexError):
+            raise RecordError("bad_parameter", "target: expected X,Y in metres (target=30,9)",
+                              "target") from None  # fmt: skip
+    return data
+
+
+def _refined(error: RecordError, data: object) -> RecordError:
+    """A decoding error on a closed-choice field, said with the choices."""
+    field = error.field or ""
+    if field in _CHOICES:
+        code, choices = _CHOICES[field]
+        given = data.get(field) if isinstance(data, dict) else None
+        shown = f"{str(given)[:40]!r} is not one; " if given is not None else ""
+        return RecordError(code, f"{field}: {shown}{choices}", field)
+    if error.code == "invalid_payload" and field in (*_NUMBERS, "target", "decision"):
+        return RecordError("bad_parameter", error.message, field)
+    return error
+
+
+def parse_request(request: Request) -> ExplainRequest:
+    """An ExplainRequest from a JSON or MessagePack payload, or from selector parameters."""
+    if request.payload:
+        try:
+            return decode_payload(request, ExplainRequest)
+        except RecordError as e:
+            raise _refined(e, None) from None
+    data = _from_parameters(request.parameters)
+    try:
+        return msgspec.convert(data, ExplainRequest)
+    except msgspec.ValidationError as e:
+        field = field_of(e)
+        text = str(e).split(" - at ")[0][:200]
+        message = (
+            text if field and text.startswith(f"{field}: ") else f"{field or 'request'}: {text}"
+        )
+        raise _refined(RecordError("invalid_payload", message, field), data) from None
