@@ -1,7 +1,8 @@
 """Where a disc robot can drive: a flood fill over a grid of cells clear of every wall.
 
-Used to prove generated floors connected and their targets reachable (world-format.md,
-rule 4: within 0.9 m of the target, on cells more than the robot's radius from walls).
+Used to prove generated floors connected and their targets reachable, and to drop the
+unreachable targets of imported worlds (world-format.md, rule 4: within 0.9 m of the
+target, on cells more than the robot's radius from walls).
 """
 
 from __future__ import annotations
@@ -68,13 +69,55 @@ def free_space(world: World, radius: float, resolution: float = 0.05) -> FreeSpa
     # Distance from each free cell's centre to the nearest blocked cell; a wall point
     # may lie anywhere in that cell, so subtract the half diagonal to stay conservative.
     clearance = ndimage.distance_transform_edt(~blocked) * resolution - resolution * 0.7072
-    free = clearance > radius
+    return _flood(clearance > radius, (x0, y0), resolution, (world.start.x, world.start.y))
+
+
+def exact_free_space(
+    walls: npt.NDArray[np.float64],
+    bounds: tuple[float, float, float, float],
+    start: tuple[float, float],
+    radius: float,
+    resolution: float = 0.05,
+) -> FreeSpace:
+    """Flood-fill from the start the cells whose centres are more than `radius` from every
+    wall segment, measured exactly (world-format.md, rule 4, decides which imported
+    targets a world keeps, so it may not err either way as `free_space` may)."""
+    x0, y0, x1, y1 = bounds
+    nx = math.ceil((x1 - x0) / resolution)
+    ny = math.ceil((y1 - y0) / resolution)
+    blocked = np.zeros((ny, nx), dtype=bool)
+    for ax, ay, bx, by in walls:
+        # Only cells whose centres lie in the wall's box grown by the radius can be near it.
+        j0 = max(math.floor((min(ax, bx) - radius - x0) / resolution - 0.5), 0)
+        j1 = min(math.ceil((max(ax, bx) + radius - x0) / resolution - 0.5), nx - 1)
+        i0 = max(math.floor((min(ay, by) - radius - y0) / resolution - 0.5), 0)
+        i1 = min(math.ceil((max(ay, by) + radius - y0) / resolution - 0.5), ny - 1)
+        if j0 > j1 or i0 > i1:
+            continue
+        cx = x0 + (np.arange(j0, j1 + 1) + 0.5) * resolution
+        cy = (y0 + (np.arange(i0, i1 + 1) + 0.5) * resolution)[:, None]
+        dx, dy = bx - ax, by - ay
+        length2 = dx * dx + dy * dy or 1.0
+        u = np.clip(((cx - ax) * dx + (cy - ay) * dy) / length2, 0.0, 1.0)
+        near = np.hypot(ax + u * dx - cx, ay + u * dy - cy) <= radius
+        blocked[i0 : i1 + 1, j0 : j1 + 1] |= near
+    return _flood(~blocked, (x0, y0), resolution, start)
+
+
+def _flood(
+    free: npt.NDArray[np.bool_],
+    origin: tuple[float, float],
+    resolution: float,
+    start: tuple[float, float],
+) -> FreeSpace:
+    """The free cells 4-connected to the start's cell (none if that cell is not free)."""
+    ny, nx = free.shape
     labels, _ = ndimage.label(free)
-    space = FreeSpace(np.zeros_like(free), (x0, y0), resolution)
-    i, j = space.cell(world.start.x, world.start.y)
+    space = FreeSpace(np.zeros_like(free), origin, resolution)
+    i, j = space.cell(*start)
     label = labels[min(max(i, 0), ny - 1), min(max(j, 0), nx - 1)]
     reachable = labels == label if label else np.zeros_like(free)
-    return FreeSpace(reachable, (x0, y0), resolution)
+    return FreeSpace(reachable, origin, resolution)
 
 
 class PathGraph:

@@ -1,4 +1,4 @@
-"""`whynav world generate` and `whynav world show`."""
+"""`whynav world generate`, `whynav world show` and `whynav world import`."""
 
 from __future__ import annotations
 
@@ -7,7 +7,12 @@ import sys
 from pathlib import Path
 
 from services.sim.generate import generate_office
+from services.sim.import_report import detail_lines, summary_lines
+from services.sim.menge import import_menge
+from services.sim.menge_folder import describe_source, read_menge_folder
+from services.sim.menge_text import MengeError
 from services.sim.plot import plot_world
+from services.sim.target_compose import ComposedSet, ComposeError, parse_composed_set
 from services.sim.world import WorldError, load_world
 
 
@@ -35,6 +40,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     show.add_argument("--out", required=True, help="PNG to write")
     show.add_argument("--targets", help="target set to draw (default: the first)")
     show.set_defaults(run=show_world)
+    imp = jobs.add_parser(
+        "import",
+        help="a world from another simulator's scenario (menge: a SemaFORR/Menge folder)",
+        description="Build a semaforr-world/1 world from a Menge scenario folder: walls from "
+        "the scene's explicit obstacles, bounds from dimensions.conf, the robot's start, and "
+        "one target set per target .conf file (target.conf is 'all'), keeping only the "
+        "targets the robot can use. Prints what it dropped or changed, and why.",
+    )
+    imp.add_argument("format", choices=["menge"], help="the scenario's format")
+    imp.add_argument("folder", help="the scenario folder, e.g. examples/core/hunter-10")
+    imp.add_argument("--out", required=True, help="world file to write (JSON)")
+    imp.add_argument("--scene", help="the scene file (default: FOLDER/<name>S.xml)")
+    imp.add_argument("--name", help="world name (default: the folder's name)")
+    imp.add_argument(
+        "--set", dest="sets", action="append", default=[], metavar="NAME=SET[:N],...",
+        help="add a target set made of others' kept targets, in order; SET:N takes the "
+        "first N (repeatable), e.g. paper230=target40test-1,...,target40test-5,all:30",
+    )  # fmt: skip
+    imp.add_argument("--source", help="the world's source text (default: where it came from)")
+    imp.add_argument("--report", metavar="FILE.json", help="also write the report as JSON")
+    imp.add_argument("--verbose", action="store_true", help="list every dropped target")
+    imp.set_defaults(run=import_world)
 
 
 def generate(args: argparse.Namespace) -> int:
@@ -61,4 +88,34 @@ def show_world(args: argparse.Namespace) -> int:
         print(f"whynav world show: {e}", file=sys.stderr)
         return 2
     print(f"wrote {out}")
+    return 0
+
+
+def import_world(args: argparse.Namespace) -> int:
+    try:
+        composed: list[ComposedSet] = [parse_composed_set(text) for text in args.sets]
+        sources = read_menge_folder(args.folder, args.scene)
+        folder = Path(args.folder)
+        name = args.name if args.name is not None else folder.resolve().name
+        source = args.source or describe_source(folder, sources.scene_name)
+        result = import_menge(sources, name, source, composed)
+    except (MengeError, ComposeError, WorldError) as e:
+        print(f"whynav world import: {e}", file=sys.stderr)
+        return 2
+    written = []
+    try:
+        for path, data in ((args.out, result.world.to_json()),
+                           (args.report, result.report.to_json())):  # fmt: skip
+            if path is None:
+                continue
+            out = Path(path)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_bytes(data)
+            written.append(str(out))
+    except OSError as e:
+        print(f"whynav world import: cannot write {e.filename}: {e.strerror}", file=sys.stderr)
+        return 2
+    lines = summary_lines(result.report) + detail_lines(result.report, None if args.verbose else 20)
+    print(f"wrote {' and '.join(written)}")
+    print("\n".join(lines))
     return 0
