@@ -84,11 +84,12 @@ def place_start(
         chunk = candidates[part : part + 2048]
         ok = _inside(bounds, chunk)
         ok[ok] = index.near(chunk[ok])[0] > rules.start_clearance
-        for i in np.flatnonzero(ok):
-            if (loop_sides(chunk[i], walls, loops)[0] == sides).all():
-                to = (float(chunk[i, 0]), float(chunk[i, 1]))
-                move = StartMove((x, y), to, f"the scene's start is {why}")
-                return to, move
+        clear = np.flatnonzero(ok)
+        same = (loop_sides(chunk[clear], walls, loops) == sides).all(axis=1)
+        if same.any():
+            i = clear[np.argmax(same)]
+            to = (float(chunk[i, 0]), float(chunk[i, 1]))
+            return to, StartMove((x, y), to, f"the scene's start is {why}")
     raise MengeError(
         f"the start ({x}, {y}) is {why}, and no point within {rules.start_search} m of it is "
         f"inside the bounds, more than {rules.start_clearance} m from every wall and on the "

@@ -6,12 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from services.sim.generate import generate_office
 from services.sim.import_report import detail_lines, summary_lines
 from services.sim.menge import import_menge
 from services.sim.menge_folder import describe_source, read_menge_folder
 from services.sim.menge_text import MengeError
-from services.sim.plot import plot_world
 from services.sim.target_compose import ComposedSet, ComposeError, parse_composed_set
 from services.sim.world import WorldError, load_world
 
@@ -65,6 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def generate(args: argparse.Namespace) -> int:
+    from services.sim.generate import generate_office  # only this job needs it
+
     width, height = args.size
     try:
         world = generate_office(args.seed, width, height, name=args.name, tour=args.targets)
@@ -81,6 +81,8 @@ def generate(args: argparse.Namespace) -> int:
 
 
 def show_world(args: argparse.Namespace) -> int:
+    from services.sim.plot import plot_world  # matplotlib: only this job needs it
+
     try:
         world = load_world(args.world)
         out = plot_world(world, args.out, args.targets)
