@@ -43,15 +43,15 @@ def find_scene(folder: Path, scene: str | None, rules: ImportRules) -> tuple[Pat
             if candidate.is_file():
                 return candidate, "given with --scene"
         raise MengeError(f"--scene {scene}: no such file (nor in {folder})")
-    named = folder / f"{folder.name}S.xml"
+    named = folder / f"{folder.resolve().name}S.xml"
     if named.is_file():
-        return named, f"named after the folder ({named.name})"
+        return named, "named after the folder"
     xml = sorted(p for p in folder.iterdir() if p.suffix.lower() == ".xml" and p.is_file())
     scenes = [p for p in xml if root_element(_read(p, p.name, rules)) == "Experiment"]
     preferred = [p for p in scenes if p.name.endswith("S.xml")]
     if len(scenes) == 1 or len(preferred) == 1:
         chosen = scenes[0] if len(scenes) == 1 else preferred[0]
-        return chosen, f"the folder's only Menge scene ({chosen.name}), not named {named.name}"
+        return chosen, f"the folder's only Menge scene; none is named {named.name}"
     if scenes:
         names = ", ".join(p.name for p in scenes)
         raise MengeError(f"{folder}: several Menge scenes ({names}); choose one with --scene")
@@ -65,7 +65,9 @@ def _conf_files(folder: Path) -> list[Path]:
     found = []
     for top, dirs, files in os.walk(folder):
         dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-        found += [Path(top) / f for f in sorted(files) if f.endswith(".conf")]
+        found += [
+            Path(top) / f for f in sorted(files) if f.endswith(".conf") and not f.startswith(".")
+        ]
     return sorted(found, key=lambda p: p.relative_to(folder).as_posix())
 
 
@@ -100,7 +102,7 @@ def read_menge_folder(
         dimensions=dimensions,
         confs=tuple(confs),
         skipped=tuple(skipped),
-        notes=(f"scene file: {scene_path.name}, {why}",),
+        notes=(f"scene file: {scene_path.name} ({why})",),
     )
 
 

@@ -207,6 +207,7 @@ def test_target_files_in_subfolders_and_other_conf_files(tmp_path: Path) -> None
             "empty.conf": "# nothing yet\n\n",
             "notes.txt": "1 1\n",
             ".hidden/t.conf": "2 2\n",
+            ".t.conf": "2 2\n",
         },
     )
     result = run(folder, ["tour2=targets/tour,all:2,targets/tour:1"])
@@ -256,7 +257,9 @@ def test_choosing_the_scene_file(tmp_path: Path) -> None:
     (folder / "officeB.xml").write_text('<?xml version="1.0"?>\n<BFSM></BFSM>\n')
     result = run(folder)
     assert result.report.scene == "office.xml"
-    assert "the folder's only Menge scene (office.xml), not named aS.xml" in result.report.notes[0]
+    assert result.report.notes[0] == (
+        "scene file: office.xml (the folder's only Menge scene; none is named aS.xml)"
+    )
     (folder / "other.xml").write_text(body)
     with pytest.raises(MengeError, match=r"several Menge scenes \(office.xml, other.xml\); "
                                          "choose one with --scene"):  # fmt: skip
