@@ -26,7 +26,7 @@ class TargetSetCount(msgspec.Struct, frozen=True):
 
 
 class ImportReport(msgspec.Struct, frozen=True):
-    format: str
+    world_format: str
     folder: str
     scene: str
     name: str

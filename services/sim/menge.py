@@ -161,7 +161,7 @@ def import_menge(
         World(name, source, bounds, walls, Pose(start[0], start[1], 0.0), target_sets).to_file()
     )
     report = ImportReport(
-        format=FORMAT,
+        world_format=FORMAT,
         folder=sources.folder,
         scene=sources.scene_name,
         name=name,

@@ -29,7 +29,9 @@ class DroppedSegment(msgspec.Struct, frozen=True):
 
 
 class DegenerateObstacle(msgspec.Struct, frozen=True):
-    """An obstacle that gave no wall at all: fewer than two distinct vertices."""
+    """An obstacle that is no proper polygon: fewer than two distinct vertices (it gives no
+    wall), or closed around no area (its vertices on one line; its edges, which overlap,
+    are kept)."""
 
     obstacle: int
     line: int
@@ -53,6 +55,14 @@ def _edges(vertices: Sequence[Point], closed: bool) -> list[tuple[Point, Point]]
     return edges
 
 
+def _area2(vertices: Sequence[Point]) -> float:
+    """Twice the polygon's signed area (shoelace)."""
+    return sum(
+        x0 * y1 - x1 * y0
+        for (x0, y0), (x1, y1) in zip(vertices, [*vertices[1:], vertices[0]], strict=True)
+    )
+
+
 def walls_from_obstacles(obstacles: Sequence[Obstacle], decimals: int) -> PolygonWalls:
     """The obstacles' edges in file order, rounded to `decimals`; each dropped edge and each
     degenerate obstacle is reported with its obstacle's index and line."""
@@ -73,6 +83,12 @@ def walls_from_obstacles(obstacles: Sequence[Obstacle], decimals: int) -> Polygo
                 DegenerateObstacle(obstacle.index, obstacle.line, len(vertices), reason)
             )
             continue
+        if obstacle.closed and distinct > 2 and _area2(vertices) == 0:
+            degenerate.append(DegenerateObstacle(
+                obstacle.index, obstacle.line, len(vertices),
+                "a closed polygon around no area (its vertices lie on one line); its "
+                "overlapping edges are kept",
+            ))  # fmt: skip
         for a, b in _edges(vertices, obstacle.closed):
             segment = (*a, *b)
             if a == b:

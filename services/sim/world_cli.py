@@ -49,7 +49,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     imp.add_argument("format", choices=["menge"], help="the scenario's format")
     imp.add_argument("folder", help="the scenario folder, e.g. examples/core/hunter-10")
     imp.add_argument("--out", required=True, help="world file to write (JSON)")
-    imp.add_argument("--scene", help="the scene file (default: FOLDER/<name>S.xml)")
+    imp.add_argument(
+        "--scene", metavar="FILE",
+        help="the scene file, a path or a name in FOLDER (default: <name>S.xml)",
+    )  # fmt: skip
     imp.add_argument("--name", help="world name (default: the folder's name)")
     imp.add_argument(
         "--set", dest="sets", action="append", default=[], metavar="NAME=SET[:N],...",

@@ -149,21 +149,24 @@ def test_degenerate_obstacles_and_segments_are_dropped_and_reported(tmp_path: Pa
         + obstacle([(2, 5), (2.5, 5), (2.50001, 5), (2, 5.5)])  # an edge that vanishes
         + obstacle([(11, 1), (1, 1)])  # the building's first edge again, reversed
         + obstacle([(3.123456789, 2.5), (3.987654321, 2.5)])
+        + obstacle([(2, 7), (3, 7), (4, 7)])  # closed around no area
     )
     xml = scene(obstacles, group("robot", [(6, 7)]))
     folder = write_folder(tmp_path / "junk", xml)
     report = run(folder).report
-    assert [(d.obstacle, d.vertices) for d in report.degenerate_obstacles] == [(1, 1), (2, 0),
-                                                                              (3, 2)]  # fmt: skip
+    assert [(d.obstacle, d.vertices) for d in report.degenerate_obstacles] == [
+        (1, 1), (2, 0), (3, 2), (7, 3)
+    ]  # fmt: skip
+    assert "closed polygon around no area" in report.degenerate_obstacles[3].reason
     assert "round to one point [2.0, 3.0]" in report.degenerate_obstacles[2].reason
     assert [(d.obstacle, d.reason) for d in report.dropped_segments] == [
         (4, "zero length after rounding"),
         (5, "repeats walls[0]"),
     ]
     assert report.dropped_segments[0].segment == (2.5, 5.0, 2.5, 5.0)
-    assert report.obstacles == 7 and report.walls == 4 + 3 + 1
+    assert report.obstacles == 8 and report.walls == 4 + 3 + 1 + 3
     walls = run(folder).world.walls
-    assert walls[-1].tolist() == [3.1235, 2.5, 3.9877, 2.5]
+    assert walls[-4].tolist() == [3.1235, 2.5, 3.9877, 2.5]
     one_vertex = xml.splitlines().index('    <Vertex p_x="2" p_y="2"/>')  # 0-based: its <Obstacle>
     assert report.degenerate_obstacles[0].line == one_vertex
 
