@@ -3,12 +3,15 @@ a time, and on hunter-10 against the shipped ../shared/worlds/hunter-10.json."""
 
 from __future__ import annotations
 
+import tomllib
 from collections.abc import Sequence
+from importlib import resources
 from pathlib import Path
 
 import msgspec
 import pytest
 
+from services.sim.import_rules import default_import_rules, parse_import_rules
 from services.sim.menge import MengeImport, import_menge
 from services.sim.menge_folder import read_menge_folder
 from services.sim.menge_text import MengeError
@@ -391,3 +394,16 @@ def test_hunter_10_gives_the_shipped_world() -> None:
     }  # fmt: skip
     assert [counts[f"target40test-{i}"].read for i in range(1, 6)] == [41] * 5
     assert 1880 < report.reachable_m2 < 1900
+
+
+def test_the_shipped_rules_are_the_formats() -> None:
+    rules = default_import_rules()
+    assert (rules.decimals, rules.on_wall, rules.robot_radius, rules.reach, rules.grid) == (
+        4, 0.05, 0.28, 0.9, 0.05
+    )  # fmt: skip
+    assert (rules.start_too_close, rules.start_clearance, rules.start_lattice,
+            rules.start_search) == (0.35, 0.5, 0.05, 5.0)  # fmt: skip
+    data = tomllib.loads(resources.files("services.sim").joinpath("menge_rules.toml").read_text())
+    data["targets"]["reach"] = 0
+    with pytest.raises(ValueError, match=r"menge_rules\.toml: reach must be positive, not 0\.0"):
+        parse_import_rules(data)
