@@ -47,8 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "targets the robot can use. Prints what it dropped or changed, and why.",
     )
     imp.add_argument("format", choices=["menge"], help="the scenario's format")
-    imp.add_argument("folder", help="the scenario folder, e.g. examples/core/hunter-10")
-    imp.add_argument("--out", required=True, help="world file to write (JSON)")
+    imp.add_argument("folder", metavar="FOLDER",
+                     help="the scenario folder, e.g. examples/core/hunter-10")  # fmt: skip
+    imp.add_argument("--out", required=True, metavar="FILE", help="world file to write (JSON)")
     imp.add_argument(
         "--scene", metavar="FILE",
         help="the scene file, a path or a name in FOLDER (default: <name>S.xml)",
@@ -59,7 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="add a target set made of others' kept targets, in order; SET:N takes the "
         "first N (repeatable), e.g. paper230=target40test-1,...,target40test-5,all:30",
     )  # fmt: skip
-    imp.add_argument("--source", help="the world's source text (default: where it came from)")
+    imp.add_argument("--source", metavar="TEXT",
+                     help="the world's source text (default: where it came from)")  # fmt: skip
     imp.add_argument("--report", metavar="FILE.json", help="also write the report as JSON")
     imp.add_argument("--verbose", action="store_true", help="list every dropped target")
     imp.set_defaults(run=import_world)
