@@ -10,7 +10,7 @@ import numpy as np
 
 from common.records import DecisionRecord, SpatialModel, TaskEvent
 from services.spatial_model.learner import learn
-from services.spatial_model.params import LearningParams
+from services.spatial_model.params import LearningParams, load_params
 from services.spatial_model.queries import ModelIndex
 from services.spatial_model.recorder import TaskRecorder
 
@@ -19,7 +19,7 @@ log = logging.getLogger("whynav.spatial_model")
 
 @dataclass
 class ModelKeeper:
-    params: LearningParams = field(default_factory=LearningParams)
+    params: LearningParams = field(default_factory=load_params)
     model: SpatialModel = field(default_factory=SpatialModel)
     traces: list[np.ndarray] = field(default_factory=list)
     recorder: TaskRecorder = field(default_factory=TaskRecorder)

@@ -16,7 +16,7 @@ from services.spatial_model.doors import door_threshold, learn_doors
 from services.spatial_model.exits import crossing, learn_exits
 from services.spatial_model.experience import States, states_of
 from services.spatial_model.learner import learn
-from services.spatial_model.params import LearningParams, load_params
+from services.spatial_model.params import ParamsError, load_params, parse_params
 from services.spatial_model.queries import ModelIndex, smallest_arc
 from services.spatial_model.regions import learn_regions, region_of
 from services.spatial_model.skeleton import learn_skeleton, neighbours
@@ -160,7 +160,7 @@ def test_dead_ends_go_by_the_spread_of_exits() -> None:
 
 def test_learning_runs_every_step_in_order_and_bumps_the_revision() -> None:
     states = path_states(PATH)
-    model, traces = learn(SpatialModel(), [], states, "r:0", LearningParams())
+    model, traces = learn(SpatialModel(), [], states, "r:0", load_params())
     assert model.revision == 1 and model.learned == ["r:0"]
     assert len(model.trails) == 1 and model.conveyors and model.regions
     assert len(traces) == 1
@@ -169,7 +169,23 @@ def test_learning_runs_every_step_in_order_and_bumps_the_revision() -> None:
 
 def test_parameters_come_from_data_and_can_be_overridden() -> None:
     params = load_params()
-    assert params == LearningParams()
+    assert (params.door_a, params.door_b, params.exit_merge_distance) == (1.35, 1.3, 0.5)
     assert params.with_overrides(["door_a=1.2", "trail_sense_beams=5"]).door_a == 1.2
     with pytest.raises(ValueError, match="NAME=VALUE"):
         params.with_overrides(["nonsense=1"])
+    with pytest.raises(ValueError, match="'wide' is not a number"):
+        params.with_overrides(["door_a=wide"])
+
+
+def test_a_parameter_file_with_an_unknown_key_or_a_wrong_type_names_it() -> None:
+    import tomllib
+    from importlib import resources
+
+    text = resources.files("services.spatial_model").joinpath("params.toml").read_text("utf-8")
+    good = tomllib.loads(text)
+    typo = {**good, "doors": {**good["doors"], "alpha": 1.0}}
+    with pytest.raises(ParamsError, match=r"unknown field `alpha`.*\$\.doors"):
+        parse_params(typo)
+    wrong = {**good, "trails": {**good["trails"], "sense_beams": "four"}}
+    with pytest.raises(ParamsError, match=r"Expected `int`, got `str`.*\$\.trails\.sense_beams"):
+        parse_params(wrong)
