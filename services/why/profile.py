@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import difflib
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from typing import Any, Literal
+
+import msgspec
 
 from common.actions import ActionTable, action_table
 from services.why.phrase_table import PhraseTable
@@ -45,16 +47,14 @@ class Rationale:
         )
 
 
-@dataclass(frozen=True)
-class TierOneTexts:
+class TierOneTexts(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     why: str
     confidence: str
     why_not_suffix: str
     why_with_typo: str | None = None
 
 
-@dataclass(frozen=True)
-class Switches:
+class Switches(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     spread: Literal["sample", "population"]
     mention: Literal["every", "strongest"]
     serial_comma_why: bool
@@ -67,6 +67,85 @@ class Switches:
     list_phrase_key_00: bool
     tier_1_8_typo: bool
     empty_rationale_for_unknown: bool
+
+
+class _Strict(msgspec.Struct, forbid_unknown_fields=True):
+    """A section of a profile file: an unknown key (a typo) is an error naming it."""
+
+
+class _Thresholds(_Strict):
+    t_support: list[tuple[float, str]]
+    mention_band: tuple[float, float]
+    agreement: list[tuple[float, str]]
+    overall_support: list[tuple[float, str]]
+    confidence: list[tuple[float, str]]
+    support_difference: list[tuple[float, str]]
+    clear_preference: float
+
+
+class _Templates(_Strict):
+    clause: str
+    why_with_opposition: str
+    why: str
+    why_without_support: str
+    what_if_with_opposition: str
+    what_if: str
+    what_if_without_support: str
+    support_sentence: str
+    confidence_both: str
+    confidence_agreement: str
+    confidence_support: str
+    confidence_concede_agreement: str
+    confidence_concede_support: str
+    why_not_both: str
+    why_not_for: str
+    why_not_against: str
+    why_not_neither: str
+    vetoed: str
+    tier1_why_not: str
+    not_offered_turn: str
+    not_offered_move: str
+    not_offered: str
+
+
+class _OnlyPause(_Strict):
+    moves_why: str
+    moves_confidence: str
+    other_why: str
+    other_confidence: str
+
+
+class _Rationale(_Strict):
+    support: str
+    opposition: str
+    why_not: str | None = None
+    missing_in_original: bool = False
+    on_route: _Rationale | None = None
+
+
+class ProfileFile(_Strict):
+    """The layout of a profile's TOML file, checked as it is read."""
+
+    name: str
+    action_table: str
+    switches: Switches
+    thresholds: _Thresholds
+    templates: _Templates
+    only_pause: _OnlyPause
+    tier1: dict[str, TierOneTexts]
+    veto_reasons: dict[str, str]
+    actions: dict[str, tuple[str, str]]
+    rationales: dict[str, _Rationale]
+    aliases: dict[str, str]
+    waypoint: dict[str, Any]
+    distances: dict[str, Any]
+    plan: dict[str, Any]
+    route: dict[str, Any]
+    synonyms: dict[str, str] = {}
+
+
+class ProfileError(ValueError):
+    """A profile file that cannot be used; the message names the key."""
 
 
 @dataclass(frozen=True)
@@ -163,50 +242,57 @@ def _build_lookup(
     return lookup
 
 
-def _rationale(r: dict[str, Any]) -> Rationale:
+def _rationale(r: _Rationale) -> Rationale:
     return Rationale(
-        support=r["support"],
-        opposition=r["opposition"],
-        why_not=r.get("why_not", r["support"]),
-        missing_in_original=bool(r.get("missing_in_original", False)),
-        on_route=_rationale(r["on_route"]) if "on_route" in r else None,
+        support=r.support,
+        opposition=r.opposition,
+        why_not=r.why_not if r.why_not is not None else r.support,
+        missing_in_original=r.missing_in_original,
+        on_route=_rationale(r.on_route) if r.on_route is not None else None,
     )
 
 
+def _table(pairs: list[tuple[float, str]]) -> PhraseTable:
+    return PhraseTable.from_pairs([[bound, phrase] for bound, phrase in pairs])
+
+
 def parse_profile(data: dict[str, Any]) -> Profile:
-    """Build a Profile from the parsed TOML, checking that every action has its phrases."""
-    actions = action_table(data["action_table"])
-    th = data["thresholds"]
-    phrases = {str(k): (str(v[0]), str(v[1])) for k, v in data["actions"].items()}
+    """Build a Profile from the parsed TOML: every key checked (an unknown one, a missing
+    one or a wrong type is a ProfileError naming it), and every action given its phrases."""
+    try:
+        f = msgspec.convert(data, ProfileFile)
+    except msgspec.ValidationError as e:
+        raise ProfileError(f"profile {data.get('name', '?')}: {e}") from None
+    actions = action_table(f.action_table)
+    th = f.thresholds
+    phrases = {str(k): (v[0], v[1]) for k, v in f.actions.items()}
     missing = [name for name in actions.names if name not in phrases]
     if missing:
-        raise ValueError(f"profile {data['name']}: no phrases for {', '.join(missing)}")
-    rationales = {name: _rationale(r) for name, r in data["rationales"].items()}
-    tier1 = {str(k): TierOneTexts(**v) for k, v in data["tier1"].items()}
-    low, high = th["mention_band"]
+        raise ProfileError(f"profile {f.name}: no phrases for {', '.join(missing)}")
+    low, high = th.mention_band
     return Profile(
-        name=data["name"],
+        name=f.name,
         actions=actions,
-        switches=Switches(**data["switches"]),
-        t_support=PhraseTable.from_pairs(th["t_support"]),
+        switches=f.switches,
+        t_support=_table(th.t_support),
         mention_band=(float(low), float(high)),
-        agreement=PhraseTable.from_pairs(th["agreement"]),
-        overall_support=PhraseTable.from_pairs(th["overall_support"]),
-        confidence=PhraseTable.from_pairs(th["confidence"]),
-        support_difference=PhraseTable.from_pairs(th["support_difference"]),
-        clear_preference=float(th["clear_preference"]),
-        templates=dict(data["templates"]),
-        only_pause=dict(data["only_pause"]),
-        tier1=tier1,
-        veto_reasons=dict(data["veto_reasons"]),
+        agreement=_table(th.agreement),
+        overall_support=_table(th.overall_support),
+        confidence=_table(th.confidence),
+        support_difference=_table(th.support_difference),
+        clear_preference=th.clear_preference,
+        templates=msgspec.structs.asdict(f.templates),
+        only_pause=msgspec.structs.asdict(f.only_pause),
+        tier1=dict(f.tier1),
+        veto_reasons=dict(f.veto_reasons),
         phrases=phrases,
-        rationales=rationales,
-        aliases=dict(data["aliases"]),
-        waypoints=WaypointNames.from_toml(data["waypoint"]),
-        distances=PhraseTable.from_pairs(data["distances"]["spoken"]),
-        plan=parse_plan_wording(data["plan"]),
-        route=RouteWording.from_toml(data["route"]),
-        _lookup=_build_lookup(actions, phrases, dict(data.get("synonyms", {}))),
+        rationales={name: _rationale(r) for name, r in f.rationales.items()},
+        aliases=dict(f.aliases),
+        waypoints=WaypointNames.from_toml(f.waypoint),
+        distances=PhraseTable.from_pairs(f.distances["spoken"]),
+        plan=parse_plan_wording(f.plan),
+        route=RouteWording.from_toml(f.route),
+        _lookup=_build_lookup(actions, phrases, dict(f.synonyms)),
     )
 
 
@@ -221,6 +307,4 @@ def load_profile(name: str = DEFAULT_PROFILE) -> Profile:
 
 def with_switches(profile: Profile, **changes: bool | str) -> Profile:
     """A copy of a profile with some switches changed (e.g. the original's defects on)."""
-    from dataclasses import replace
-
-    return replace(profile, switches=replace(profile.switches, **changes))  # type: ignore[arg-type]
+    return replace(profile, switches=msgspec.structs.replace(profile.switches, **changes))

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import tomllib
+from importlib import resources
+from typing import Any
 
 import pytest
 
 from services.why.phrase_table import PhraseTable
-from services.why.profile import PROFILES, load_profile
+from services.why.profile import PROFILES, ProfileError, load_profile, parse_profile
 
 
 def test_intervals_are_closed_on_the_right() -> None:
@@ -56,3 +59,37 @@ def test_the_original_lacks_the_enter_texts_only_with_the_defect_on() -> None:
     assert compat.rationale("EnterRotation") is not None
     broken = with_switches(compat, empty_rationale_for_unknown=True)
     assert broken.rationale("EnterRotation") is None
+
+
+def _profile_data(name: str) -> dict[str, Any]:
+    text = resources.files("services.why").joinpath(f"profiles/{name}.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+@pytest.mark.parametrize(
+    ("section", "change", "named"),
+    [
+        ("switches", {"mention": "loudest"}, r"\$\.switches\.mention"),
+        ("switches", {"serial_comma": True}, r"unknown field `serial_comma`.*\$\.switches"),
+        ("templates", {"whyy": "I decided to {action}."}, r"unknown field `whyy`"),
+        ("thresholds", {"clear_preference": "high"}, r"\$\.thresholds\.clear_preference"),
+    ],
+)
+def test_a_profile_with_an_unknown_key_or_a_wrong_type_names_it(
+    section: str, change: dict[str, Any], named: str
+) -> None:
+    data = _profile_data("paper")
+    data[section] = {**data[section], **change}
+    with pytest.raises(ProfileError, match=named):
+        parse_profile(data)
+
+
+def test_a_profile_missing_a_template_names_it() -> None:
+    data = _profile_data("paper")
+    del data["templates"]["vetoed"]
+    with pytest.raises(ProfileError, match=r"missing required field `vetoed`"):
+        parse_profile(data)
+    data = _profile_data("paper")
+    data["rationals"] = data.pop("rationales")
+    with pytest.raises(ProfileError, match="rationals"):
+        parse_profile(data)
