@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import logging
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
 import msgspec
@@ -38,6 +39,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+#: (first, last) -> the stored decisions first..last (those the controller still has).
+Fetch = Callable[[int, int], list[DecisionRecord]]
+
+
 class SpatialModelCore:
     """Learning and serving, without Zenoh; a worker thread feeds it messages."""
 
@@ -56,7 +61,7 @@ class SpatialModelCore:
             return
         self.keeper.observe_record(record)
 
-    def on_event(self, payload: bytes, fetch: object = None) -> bool:
+    def on_event(self, payload: bytes, fetch: Fetch | None = None) -> bool:
         """A task event; True if the model changed. `fetch(first, last)` returns missed
         decisions of the task from the controller's log."""
         try:
@@ -64,7 +69,7 @@ class SpatialModelCore:
         except (msgspec.DecodeError, msgspec.ValidationError) as e:
             log.warning("ignored a bad task message: %s", e)
             return False
-        if event.kind == "reached" and callable(fetch):
+        if event.kind == "reached" and fetch is not None:
             missing = self.keeper.recorder.missing(event)
             if missing:
                 for record in fetch(missing[0], missing[-1]):

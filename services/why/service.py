@@ -43,12 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+#: (x, y, theta, target or None) -> the decision the controller would make there.
+Evaluate = Callable[[float, float, float, tuple[float, float] | None], DecisionRecord]
+
+
 class WhyCore:
     """Answers explain requests from the index; the controller is asked for what-ifs."""
 
-    def __init__(self, index: DecisionIndex, evaluate: object = None) -> None:
+    def __init__(self, index: DecisionIndex, evaluate: Evaluate | None = None) -> None:
         self.index = index
-        self.evaluate = evaluate  # (x, y, theta, target) -> DecisionRecord
+        self.evaluate = evaluate
         self._json = msgspec.json.Encoder()
 
     def handle(self, request: Request) -> Reply:
@@ -84,9 +88,9 @@ class WhyCore:
     def _what_if(self, ask: ExplainRequest) -> Explanation:
         if ask.x is None or ask.y is None:
             raise RecordError("missing_pose", "x, y: a what-if question needs a pose", "x")
-        if not callable(self.evaluate):
+        if self.evaluate is None:
             raise RecordError("no_controller", "what_if: no controller to ask", "question")
-        record: DecisionRecord = self.evaluate(ask.x, ask.y, ask.theta or 0.0, ask.target)
+        record = self.evaluate(ask.x, ask.y, ask.theta or 0.0, ask.target)
         profile = profile_named(ask.profile)
         explained = explain(record, profile, hypothetical=True)
         answers = Answers(what_if=explained.why, confidence=explained.confidence)
