@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from common.exit_codes import INTERRUPTED, USAGE
+from services.controller.profile import PROFILES as CONTROLLER_PROFILES
 from services.experiment.collect import collect
 from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
 from services.ops.deploy import StackError, interrupt_on_sigterm
@@ -16,6 +17,7 @@ from services.ops.stack import StackOptions, free_port
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
 from services.spatial_model.plot import plot_model
+from services.why.profile import PROFILES as WHY_PROFILES
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -23,12 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--targets", default="default", help="target set of the world")
     parser.add_argument("--out", required=True, help="folder for report.json, report.md, plots")
     parser.add_argument("--seed", type=int, default=1, help="the controller's tie-breaking seed")
-    parser.add_argument("--profile", default="paper", choices=("paper", "spec", "head"),
+    parser.add_argument("--profile", default="paper", choices=CONTROLLER_PROFILES,
                         help="controller profile")  # fmt: skip
     parser.add_argument(
         "--why-profile",
         default="paper",
-        choices=("paper", "semaforr-2021"),
+        choices=WHY_PROFILES,
         help="how the explanations are worded",
     )
     parser.add_argument("--first", type=int, metavar="N", help="only the first N targets")

@@ -21,6 +21,7 @@ from common.exit_codes import FAILED, IN_USE, INTERRUPTED, OK, TIMEOUT, USAGE
 from common.keys import DEFAULT_ROBOT
 from common.units import positive
 from common.zenoh_conf import DEFAULT_PORT, _endpoint_argument, robot_name
+from services.controller.profile import PROFILES as CONTROLLER_PROFILES
 from services.ops.stack import (
     RUNS,
     SERVICES,
@@ -35,11 +36,10 @@ from services.ops.stack import (
     spawn,
     stop_pid,
 )
+from services.why.profile import PROFILES as WHY_PROFILES
 
 #: How long `up` waits for the whole deployment to be ready (s).
 READY_TIMEOUT = 300.0
-CONTROLLER_PROFILES = ("paper", "spec", "head")
-WHY_PROFILES = ("paper", "semaforr-2021")
 
 
 class StackError(Exception):

@@ -17,6 +17,7 @@ from common.records import ErrorReply, Explanation, canonical_question
 from common.shell import Inbox, NoRouter, no_router_message, open_client
 from common.units import angle, finite
 from common.zenoh_conf import add_zenoh_arguments, client_config
+from services.why.profile import PROFILES
 
 #: What `ask` accepts (both spellings of the hyphenated ones) -> the query's question.
 QUESTIONS = ("why", "why-not", "confidence", "what-if", "all", "plan", "route")
@@ -71,7 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--profile",
         default="paper",
-        choices=("paper", "semaforr-2021"),
+        choices=PROFILES,
         help="how to word the answers (default: %(default)s)",
     )
     parser.add_argument("--json", action="store_true", help="print the whole reply as JSON")

@@ -26,6 +26,7 @@ from services.why.explainer import (
     profile_named,
 )
 from services.why.index import DecisionIndex
+from services.why.profile import PROFILES
 from services.why.request import parse_request
 
 log = logging.getLogger("whynav.why")
@@ -35,7 +36,7 @@ TEXT = "text/plain;charset=utf-8"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_zenoh_arguments(parser, service=True)
-    parser.add_argument("--profile", default="paper", choices=("paper", "semaforr-2021"),
+    parser.add_argument("--profile", default="paper", choices=PROFILES,
                         help="the profile of the published explanations")  # fmt: skip
     parser.add_argument(
         "--catch-up-wait", type=float, default=5.0, metavar="S",
