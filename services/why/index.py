@@ -1,8 +1,11 @@
-"""The decisions the Why service can explain: every record it has heard or fetched, by run
-and id, each explained once on arrival (all questions, default profile) with the time it took."""
+"""The decisions the Why service holds: a bounded window of the current run's newest decisions,
+each explained once on arrival (all questions, the service's profile) and kept as bytes ready
+to send; older ones are served from the controller's log (docs/architecture.md), so memory
+stays flat however long the robot travels."""
 
 from __future__ import annotations
 
+import heapq
 import threading
 import time
 from dataclasses import dataclass, field
@@ -15,6 +18,14 @@ from services.why.answers import Explained, explain
 from services.why.explainer import explanation_of
 from services.why.profile import DEFAULT_PROFILE, load_profile
 
+#: Decisions held in memory by default (the newest of the current run).
+WINDOW = 5_000
+
+_record_encoder = msgspec.msgpack.Encoder()
+_record_decoder = msgspec.msgpack.Decoder(DecisionRecord)
+_json = msgspec.json.Encoder()
+_explanation = msgspec.json.Decoder(Explanation)
+
 
 def full_explanation(
     record: DecisionRecord, explained: Explained, elapsed_ms: float
@@ -25,24 +36,52 @@ def full_explanation(
                           explained.stats, elapsed_ms=elapsed_ms)  # fmt: skip
 
 
+@dataclass(frozen=True)
+class Held:
+    """One decision as the index keeps it: the record (scan left out) and its explanation,
+    both encoded, the explanation as the JSON reply to `question=all`."""
+
+    record: bytes
+    explanation: bytes | None
+
+    @property
+    def decision(self) -> DecisionRecord:
+        return _record_decoder.decode(self.record)
+
+    @property
+    def explained(self) -> Explanation | None:
+        return None if self.explanation is None else _explanation.decode(self.explanation)
+
+
+class NotHeld(Exception):
+    """A decision of the current run that is no longer (or not yet) in the window: ask the
+    controller's log for it."""
+
+    def __init__(self, run: str, decision: int) -> None:
+        super().__init__(f"decision {decision} of run {run}")
+        self.run = run
+        self.decision = decision
+
+
 @dataclass
 class DecisionIndex:
-    """Records (without their scans) and their explanations; thread-safe."""
+    """The current run's newest decisions and their explanations; thread-safe."""
 
-    records: dict[tuple[str, int], DecisionRecord] = field(default_factory=dict)
-    explained: dict[tuple[str, int], Explanation] = field(default_factory=dict)
-    latest: tuple[str, int] | None = None
-    lock: threading.Lock = field(default_factory=threading.Lock)
     #: The profile every arriving decision is explained with.
     profile: str = DEFAULT_PROFILE
+    #: How many decisions are held at most.
+    capacity: int = WINDOW
+    run: str | None = None
+    #: decision id -> what is held
+    held: dict[int, Held] = field(default_factory=dict)
+    #: The held ids as a heap, to let the oldest go first.
+    _ids: list[int] = field(default_factory=list)
+    #: The highest id of the run heard of (the run's decisions are 1..latest).
+    latest: int = 0
+    lock: threading.Lock = field(default_factory=threading.Lock)
 
-    def add(self, record: DecisionRecord, live: bool = True) -> Explanation | None:
-        """Store and explain a record; None if it was already there. A live record of a
-        new run makes that run the newest; fetched ones only fill in."""
-        key = (record.run, record.decision)
-        with self.lock:
-            if key in self.records:
-                return None
+    def explain(self, record: DecisionRecord) -> tuple[Held, Explanation | None]:
+        """Explain a record (without its scan) the way the index keeps it."""
         slim = msgspec.structs.replace(record, scan=None)
         began = time.perf_counter()
         try:
@@ -51,52 +90,65 @@ class DecisionIndex:
                 slim, explained, (time.perf_counter() - began) * 1e3
             )
         except RecordError:
-            result = None  # an unexplainable record is still stored; asking names the field
+            result = None  # an unexplainable record is still kept; asking names the field
+        body = None if result is None else _json.encode(result)
+        return Held(_record_encoder.encode(slim), body), result
+
+    def add(self, record: DecisionRecord, live: bool = True) -> Explanation | None:
+        """Keep and explain a record; None if it was held already (or is of another run than
+        the current one and not live). A live record of a new run begins that run."""
         with self.lock:
-            if key in self.records:  # the other worker got there first
+            if record.run != self.run:
+                if not live and self.run is not None:
+                    return None
+                self.run, self.latest = record.run, 0
+                self.held.clear()
+                self._ids.clear()
+            if record.decision in self.held:
                 return None
-            self.records[key] = slim
-            if result is not None:
-                self.explained[key] = result
-            newer_run = live and self.latest is not None and key[0] != self.latest[0]
-            if (
-                self.latest is None
-                or newer_run
-                or (key[0] == self.latest[0] and key[1] > self.latest[1])
-            ):
-                self.latest = key
+        held, result = self.explain(record)
+        with self.lock:
+            if record.run != self.run or record.decision in self.held:
+                return None  # the run changed meanwhile, or the other worker got there first
+            self.held[record.decision] = held
+            heapq.heappush(self._ids, record.decision)
+            self.latest = max(self.latest, record.decision)
+            while len(self.held) > self.capacity:
+                del self.held[heapq.heappop(self._ids)]
         return result
 
-    def find(self, decision: int | str | None) -> DecisionRecord:
-        """A decision of the newest run by id, or `latest`."""
+    def find(self, decision: int | str | None) -> Held:
+        """A decision of the current run by id, or `latest`; NotHeld when it is older than the
+        window (ask the controller's log), RecordError for an id the run never had."""
         with self.lock:
-            if self.latest is None:
+            if self.run is None or not self.held:
                 raise RecordError("no_decisions", "decision: no decision has been made yet",
                                   "decision")  # fmt: skip
             if decision is None or decision == "latest":
-                return self.records[self.latest]
-            try:
-                ident = int(decision)
-            except (TypeError, ValueError):
-                raise RecordError("bad_decision", f"decision: {decision!r} is not an id or "
-                                  "'latest'", "decision") from None  # fmt: skip
-            run = self.latest[0]
-            record = self.records.get((run, ident))
-            held = [i for r, i in self.records if r == run] if record is None else []
-        if record is None:
-            span = f"decisions {min(held)} to {max(held)}" if held else "no decisions"
-            raise RecordError(
-                "unknown_decision",
-                f"decision: there is no decision {ident}; I hold {span} of run {run}",
-                "decision",
-            )
-        return record
+                return self.held.get(self.latest) or self.held[max(self.held)]
+            if isinstance(decision, str) and not decision.isdigit():
+                raise RecordError("bad_decision", f"decision: {decision[:40]!r} is not an id or "
+                                  "'latest'", "decision")  # fmt: skip
+            ident = int(decision)
+            found = self.held.get(ident)
+            run, latest = self.run, self.latest
+        if found is not None:
+            return found
+        if 1 <= ident <= latest:
+            raise NotHeld(run, ident)
+        raise RecordError(
+            "unknown_decision",
+            f"decision: there is no decision {ident}; run {run} has decisions 1 to {latest}",
+            "decision",
+        )
 
-    def explanation(self, record: DecisionRecord) -> Explanation | None:
+    def missing(self, run: str, first: int, last: int) -> list[int]:
+        """Ids first..last of `run` not held (only those the window can still take)."""
         with self.lock:
-            return self.explained.get((record.run, record.decision))
+            if run != self.run:
+                return []
+            lowest = max(first, last - self.capacity + 1, 1)
+            return [i for i in range(lowest, last + 1) if i not in self.held]
 
-    def missing(self, run: str, upto: int) -> list[int]:
-        """Ids 1..upto of `run` never seen."""
-        with self.lock:
-            return [i for i in range(1, upto + 1) if (run, i) not in self.records]
+    def __len__(self) -> int:
+        return len(self.held)

@@ -5,33 +5,20 @@ from __future__ import annotations
 
 import argparse
 import logging
-import time
 from collections.abc import Callable
 
 import msgspec
 
 from common.clients.controller import FETCH_CHUNK, ControllerClient
 from common.exit_codes import NO_ROUTER, OK
-from common.records import Answers, DecisionRecord, ExplainRequest, Explanation
-from common.requests import JSON, MSGPACK, Reply, Request
+from common.records import DecisionRecord, Explanation
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
-from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
-from services.why.answers import explain
-from services.why.explainer import (
-    PLAN_QUESTIONS,
-    answer,
-    answers_for,
-    explanation_of,
-    profile_named,
-)
-from services.why.index import DecisionIndex
+from services.why.core import WhyCore
+from services.why.index import WINDOW, DecisionIndex
 from services.why.profile import PROFILES
-from services.why.request import parse_request
 
 log = logging.getLogger("whynav.why")
-FORMATS = ("json", "msgpack", "text")
-TEXT = "text/plain;charset=utf-8"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,74 +26,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--profile", default="paper", choices=PROFILES,
                         help="the profile of the published explanations")  # fmt: skip
     parser.add_argument(
+        "--window", type=int, default=WINDOW, metavar="N",
+        help="decisions held in memory; older ones are served from the controller's log",
+    )  # fmt: skip
+    parser.add_argument(
         "--catch-up-wait", type=float, default=5.0, metavar="S",
         help="at start, how long to wait for the controller to fetch what was missed",
     )  # fmt: skip
-
-
-#: (x, y, theta, target or None) -> the decision the controller would make there.
-Evaluate = Callable[[float, float, float, tuple[float, float] | None], DecisionRecord]
-
-
-class WhyCore:
-    """Answers explain requests from the index; the controller is asked for what-ifs."""
-
-    def __init__(self, index: DecisionIndex, evaluate: Evaluate | None = None) -> None:
-        self.index = index
-        self.evaluate = evaluate
-        self._json = msgspec.json.Encoder()
-
-    def handle(self, request: Request) -> Reply:
-        began = time.perf_counter()
-        ask = parse_request(request)
-        explanation = self._answer(ask)
-        explanation.elapsed_ms = (time.perf_counter() - began) * 1e3
-        if ask.format == "text":
-            return Reply(explanation.text.encode(), TEXT)
-        if ask.format == "msgpack":
-            return Reply(msgspec.msgpack.encode(explanation), MSGPACK)
-        return Reply(self._json.encode(explanation), JSON)
-
-    def _answer(self, ask: ExplainRequest) -> Explanation:
-        profile = profile_named(ask.profile)
-        if ask.question == "what_if":
-            return self._what_if(ask)
-        record = ask.record if ask.record is not None else self.index.find(ask.decision)
-        if ask.question in PLAN_QUESTIONS:  # not among the answers made on arrival
-            explained, answers = answer(record, profile, ask.question, None)
-            return explanation_of(record, ask.question, profile.name, explained.tier, answers,
-                                  explained.stats)  # fmt: skip
-        stored = self.index.explanation(record) if ask.record is None else None
-        if stored is not None and profile.name == stored.profile and ask.alternative is None:
-            answers = _pick(stored.answers, ask.question)
-            return explanation_of(record, ask.question, profile.name, stored.tier, answers,
-                                  stored.stats)  # fmt: skip
-        explained = explain(record, profile)
-        answers = answers_for(record, explained, profile, ask.question, ask.alternative)
-        return explanation_of(record, ask.question, profile.name, explained.tier, answers,
-                              explained.stats)  # fmt: skip
-
-    def _what_if(self, ask: ExplainRequest) -> Explanation:
-        if ask.x is None or ask.y is None:
-            raise RecordError("missing_pose", "x, y: a what-if question needs a pose", "x")
-        if self.evaluate is None:
-            raise RecordError("no_controller", "what_if: no controller to ask", "question")
-        record = self.evaluate(ask.x, ask.y, ask.theta or 0.0, ask.target)
-        profile = profile_named(ask.profile)
-        explained = explain(record, profile, hypothetical=True)
-        answers = Answers(what_if=explained.why, confidence=explained.confidence)
-        return explanation_of(record, "what_if", profile.name, explained.tier, answers,
-                              explained.stats, text=explained.why)  # fmt: skip
-
-
-def _pick(answers: Answers, question: str) -> Answers:
-    if question == "all":
-        return answers
-    if question == "why":
-        return Answers(why=answers.why)
-    if question == "confidence":
-        return Answers(confidence=answers.confidence)
-    return Answers(why_not=answers.why_not)
 
 
 #: Decisions waiting to be explained at most (beyond it they are dropped and fetched again
@@ -124,8 +50,9 @@ def catch_up(
     last: int,
     publish: Callable[[Explanation], None],
 ) -> int:
-    """Fetch, explain and publish the decisions first..last of `run` that the index lacks."""
-    missing = [i for i in index.missing(run, last) if i >= first]
+    """Fetch, explain and publish the decisions first..last of `run` that the index lacks
+    (as many as its window holds: the newest)."""
+    missing = index.missing(run, first, last)
     added = 0
     for start in range(0, len(missing), FETCH_CHUNK):
         chunk = missing[start : start + FETCH_CHUNK]
@@ -143,7 +70,8 @@ def main(args: argparse.Namespace) -> int:
     configure_logging("why")
     try:
         with Shell("why", ZenohOptions.from_args(args)) as shell:
-            serve(shell, DecisionIndex(profile=args.profile), args.catch_up_wait)
+            serve(shell, DecisionIndex(profile=args.profile, capacity=args.window),
+                  args.catch_up_wait)  # fmt: skip
     except NoRouter as e:
         log.error("%s", no_router_message(str(e)))
         return NO_ROUTER
@@ -158,7 +86,7 @@ def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
     of their own (so the newest decisions never wait behind old ones), answer questions."""
     keys = shell.keys
     controller = ControllerClient(shell)
-    core = WhyCore(index, controller.evaluate)
+    core = WhyCore(index, controller.evaluate, controller.fetch)
     publisher = shell.publisher(keys.why_explanation)
     encoder = msgspec.msgpack.Encoder()
     decoder = msgspec.msgpack.Decoder(DecisionRecord)

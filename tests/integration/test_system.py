@@ -214,7 +214,7 @@ def test_plain_answers_through_the_why_service(system: Any) -> None:
     last = listener.decisions[-1].decision
     ok, reply = explain_query(session, keys, "decision=99999;question=why")
     assert not ok and reply["error"] == "unknown_decision"
-    assert f"I hold decisions 1 to {last} of run" in reply["message"]
+    assert f"has decisions 1 to {last}" in reply["message"]
     ok, reply = explain_query(session, keys, "question=what_if;x=500;y=3")
     assert not ok and reply["error"] == "outside_floor", reply
     assert "spans x 0 to 48 m and y 0 to 32 m" in reply["message"]
