@@ -144,6 +144,15 @@ class DecisionRecord(Record, tag="decision_record"):
     plan: Plan | None = None
 
 
+class DecisionPage(Record, tag="decision_page"):
+    """One page of stored decisions (`controller/decisions?from=N;to=M`): replies are bounded
+    in size, so a long range comes a page at a time; `next` is where the next page starts
+    (None: the range is done)."""
+
+    records: list[DecisionRecord] = []
+    next: int | None = None
+
+
 TaskEventKind = Literal["started", "reached", "abandoned", "mission_done"]
 
 
@@ -166,6 +175,19 @@ class TaskEvent(Record, tag="task_event"):
     laser: LaserGeometry | None = None
 
 
+#: Coordinates beyond this (m) are no place on any floor: refused, not computed with.
+COORDINATE_LIMIT: Final = 1e5
+#: Headings beyond this (rad) are refused rather than wrapped (a 1e308 is a mistake).
+HEADING_LIMIT: Final = 1e3
+
+
+def check_point(name: str, *values: float, limit: float = COORDINATE_LIMIT) -> None:
+    """ValueError naming `name` unless every value is finite and within +-limit."""
+    for value in values:
+        if not math.isfinite(value) or abs(value) > limit:
+            raise ValueError(f"{name}: {value!r} is not a finite number within +-{limit:g}")
+
+
 #: Every spelling of a question a request may use (canonical_question maps it to its name).
 QuestionSpelling = Literal[
     "why", "why_not", "confidence", "what_if", "all", "plan", "route",
@@ -174,6 +196,28 @@ QuestionSpelling = Literal[
 ]  # fmt: skip
 WhyProfileName = Literal["paper", "semaforr-2021"]
 ReplyFormat = Literal["json", "msgpack", "text"]
+
+
+class TaskPage(Record, tag="task_page"):
+    """One page of the run's task events (`controller/tasks?from=K`), in the order they
+    happened; `next` is the index of the next page's first event (None: no more)."""
+
+    events: list[TaskEvent] = []
+    next: int | None = None
+
+
+class RunInfo(Record, tag="run_info"):
+    """What the controller is doing (`controller/run`): the run it makes decisions for."""
+
+    run: str
+    #: The id of the last decision made (0 before any).
+    decisions: int = 0
+    #: Task events so far.
+    tasks: int = 0
+    #: The 0-based index of the target under way (None: the mission is done).
+    target: int | None = None
+    targets: int = 0
+    profile: str = ""
 
 
 class ExplainRequest(Request, tag="explain_request"):
@@ -193,12 +237,14 @@ class ExplainRequest(Request, tag="explain_request"):
 
     def __post_init__(self) -> None:
         self.question = canonical_question(self.question)  # type: ignore[assignment]
-        for name in ("x", "y", "theta"):
+        for name in ("x", "y"):
             value = getattr(self, name)
-            if value is not None and not math.isfinite(value):
-                raise ValueError(f"{name}: must be a finite number, not {value!r}")
-        if self.target is not None and not all(math.isfinite(v) for v in self.target):
-            raise ValueError(f"target: must be finite numbers, not {list(self.target)!r}")
+            if value is not None:
+                check_point(name, value)
+        if self.theta is not None:
+            check_point("theta", self.theta, limit=HEADING_LIMIT)
+        if self.target is not None:
+            check_point("target", *self.target)
         if isinstance(self.decision, str) and self.decision != "latest":
             if not self.decision.strip().isdigit():
                 raise ValueError(f"decision: an id or 'latest', not {self.decision[:40]!r}")
@@ -324,6 +370,23 @@ class ActResult(Record, tag="act_result"):
     collided: bool
     time: float
     state: SensorState
+
+
+class EvaluateRequest(Request, tag="evaluate_request"):
+    """A hypothetical decision state for `controller/evaluate`: a pose, optionally a target
+    (default: the current one) and a scan (default: the simulator's scan from the pose)."""
+
+    pose: Pose
+    target: tuple[float, float] | None = None
+    ranges: list[float] | None = None
+
+    def __post_init__(self) -> None:
+        check_point("pose", self.pose.x, self.pose.y)
+        check_point("theta", self.pose.theta, limit=HEADING_LIMIT)
+        if self.target is not None:
+            check_point("target", *self.target)
+        if self.ranges is not None and not all(math.isfinite(r) and r >= 0 for r in self.ranges):
+            raise ValueError("ranges: every range must be a finite number of metres >= 0")
 
 
 class ResetRequest(Request, tag="reset_request"):

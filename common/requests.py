@@ -136,3 +136,31 @@ def encode_like(request: Request, value: object) -> Reply:
     if wants_json:
         return Reply(_encoder.encode(value), JSON)
     return Reply(msgspec.msgpack.encode(value), MSGPACK)
+
+
+def msgpack_array(items: list[bytes]) -> bytes:
+    """A MessagePack array of already-encoded items, without decoding them."""
+    n = len(items)
+    if n < 16:
+        head = bytes([0x90 | n])
+    elif n < 1 << 16:
+        head = b"\xdc" + n.to_bytes(2, "big")
+    else:
+        head = b"\xdd" + n.to_bytes(4, "big")
+    return head + b"".join(items)
+
+
+def msgpack_record(tag: str, fields: dict[str, object], encoded: dict[str, bytes]) -> bytes:
+    """A tagged record's MessagePack map with some fields already encoded (`encoded`: name ->
+    the field's bytes), so stored records are sent without decoding and encoding them again."""
+    n = 1 + len(fields) + len(encoded)
+    out = bytearray(bytes([0x80 | n]) if n < 16 else b"\xde" + n.to_bytes(2, "big"))
+    out += _packer.encode("type") + _packer.encode(tag)
+    for name, value in fields.items():
+        out += _packer.encode(name) + _packer.encode(value)
+    for name, raw in encoded.items():
+        out += _packer.encode(name) + raw
+    return bytes(out)
+
+
+_packer = msgspec.msgpack.Encoder()

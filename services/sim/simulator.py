@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.actions import Action, ActionTable, action_table
-from common.records import ActResult, Pose, SensorState
+from common.records import ActResult, LaserGeometry, Pose, SensorState
 from common.validation import RecordError
 from services.sim.body import Body, Motion
 from services.sim.laser import Laser, LaserSpec
@@ -49,7 +49,7 @@ class Simulator:
 
     def _load(self, world: World) -> None:
         self.world = world
-        self.laser = Laser(world.walls, self.spec)
+        self.caster = Laser(world.walls, self.spec)
         c = self.config
         self.body = Body(
             world.walls, c.radius, time_step=c.time_step, max_speed=c.max_speed,
@@ -95,10 +95,18 @@ class Simulator:
     def state(self) -> SensorState:
         return self._state
 
+    def sense(self) -> SensorState:
+        """What the robot senses now (the Robot contract)."""
+        return self._state
+
+    @property
+    def laser(self) -> LaserGeometry:
+        return self.spec.geometry
+
     def scan_at(self, pose: Pose) -> SensorState:
         """What the robot would sense at `pose` (noise-free), without moving it."""
         self._check_pose(pose, self.world)
-        ranges = self.laser.scan(pose.x, pose.y, pose.theta)
+        ranges = self.caster.scan(pose.x, pose.y, pose.theta)
         return self._state_of(pose, ranges)
 
     # ------------------------------------------------------------------ internals
@@ -176,7 +184,7 @@ class Simulator:
 
     def _sense(self) -> SensorState:
         pose = self.body.pose
-        ranges = self.laser.scan(pose.x, pose.y, pose.theta)
+        ranges = self.caster.scan(pose.x, pose.y, pose.theta)
         if self.config.range_noise > 0:
             noisy = ranges + self.rng.normal(0.0, self.config.range_noise, ranges.shape)
             ranges = np.where(ranges >= self.spec.range_max, ranges, noisy)
