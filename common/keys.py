@@ -1,4 +1,4 @@
-"""The Zenoh key expressions of interfaces.md, built in one place."""
+"""The Zenoh key expressions of docs/interfaces.md, built in one place."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The wire records of `interfaces.md` as msgspec Structs.
+"""The wire records of docs/interfaces.md as msgspec Structs.
 
 Every record is tagged (field "type") and versioned (field "version") so that a reader
 can tell what it holds; new fields always get defaults so that old readers keep working.
@@ -352,6 +352,6 @@ class SpatialModel(
     run: str = ""
     #: The geometry of the trail markers' scans.
     laser: LaserGeometry | None = None
-    #: The learner's dead-end test (semaforr.md §9.8): exits spread less than this (rad).
+    #: The learner's dead-end test (docs/semaforr.md §9.8): exits spread less than this (rad).
     dead_end_spread: float = 1.5707963267948966
     version: int = SCHEMA_VERSION

@@ -125,7 +125,7 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     """Check a record's meaning against an action table; return its normalised tier.
 
     `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too
-    or only in `vetoes` (as interfaces.md does). Raises RecordError naming the field for:
+    or only in `vetoes` (as docs/interfaces.md does). Raises RecordError naming the field for:
     an unknown tier or action, a chosen action that is not a candidate or was vetoed, a
     strength that is not finite or outside [0, 10], a comment on a vetoed or non-candidate
     action, an unknown vetoer, and a tier-3 record without comments (unless tier 1 left

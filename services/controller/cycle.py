@@ -1,4 +1,5 @@
-"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote (§2.4, §3, §4).
+"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote
+(docs/semaforr.md §2.4, §3, §4).
 
 Pure: a scan, a target and the cycle's own memory in; one decision out. Randomness only
 from the seeded generator it was handed (ties between totals).

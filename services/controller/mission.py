@@ -1,5 +1,5 @@
 """The controller's tasks: targets in order, reached within 1 m, abandoned past the
-decision limit, and a DecisionRecord for every decision (§2.4, §6.1)."""
+decision limit, and a DecisionRecord for every decision (docs/semaforr.md §2.4, §6.1)."""
 
 from __future__ import annotations
 

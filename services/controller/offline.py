@@ -35,7 +35,7 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
     in to carry a learned model from an earlier pass). With `per_leg`, a robot that gave
     up on a target is put next to it before the next one, so that one trap does not cost
-    every later target too (semaforr.md §9)."""
+    every later target too (docs/semaforr.md §9)."""
     profile = load_controller_profile(profile_name)
     if limit is not None:
         profile = tuned(profile, decision_limit=limit)

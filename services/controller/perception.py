@@ -1,4 +1,4 @@
-"""What the controller reads off one laser scan (semaforr.md §1): beam lookup, free and
+"""What the controller reads off one laser scan (docs/semaforr.md §1): beam lookup, free and
 corridor ranges, clearance, visibility, and the largest safe forward move `kmax`."""
 
 from __future__ import annotations
@@ -114,7 +114,7 @@ def corridor_limit(scan: Scan, alphas: FloatArray, half_width: float, centre: fl
 
 
 def sweep_angles(sweep: float, step: float = 0.005) -> FloatArray:
-    """{+V} and -V + 0.005 j for every j below V (semaforr.md §3.1)."""
+    """{+V} and -V + 0.005 j for every j below V (docs/semaforr.md §3.1)."""
     count = math.ceil((2 * sweep) / step - 1e-12)
     samples = -sweep + step * np.arange(count)
     return np.concatenate([samples[samples < sweep], [sweep]])

@@ -1,4 +1,5 @@
-"""What tier 3 judges: the candidates and the pose each is expected to produce (§2.3)."""
+"""What tier 3 judges: the candidates and the pose each is expected to produce
+(docs/semaforr.md §2.3)."""
 
 from __future__ import annotations
 

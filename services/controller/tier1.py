@@ -1,4 +1,5 @@
-"""Tier 1, consulted in order: VICTORY mandates, AVOIDWALLS and NOTOPPOSITE veto (§3)."""
+"""Tier 1, consulted in order: VICTORY mandates, AVOIDWALLS and NOTOPPOSITE veto
+(docs/semaforr.md §3)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from services.controller.profile import ControllerProfile
 
 AVOID_WALLS = "AvoidWalls"
 NOT_OPPOSITE = "NotOpposite"
-#: A turn whose look-ahead point lies closer than this faces a wall (§3.2).
+#: A turn whose look-ahead point lies closer than this faces a wall (docs/semaforr.md §3.2).
 MIN_LOOK_AHEAD = 0.1
 
 

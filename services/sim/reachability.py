@@ -1,6 +1,6 @@
 """Where a disc robot can drive: a flood fill over a grid of cells clear of every wall.
 
-Used to prove generated floors connected and their targets reachable (world-format.md,
+Used to prove generated floors connected and their targets reachable (docs/worlds.md,
 rule 4: within 0.9 m of the target, on cells more than the robot's radius from walls).
 """
 

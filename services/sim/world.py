@@ -20,7 +20,7 @@ from common.records import Pose
 
 FORMAT = "semaforr-world/1"
 ROBOT_RADIUS = 0.2794
-#: A target closer than this to a wall lies on it (world-format.md, rule 2).
+#: A target closer than this to a wall lies on it (docs/worlds.md, rule 2).
 ON_WALL = 0.05
 DEFAULT_WORLD = "office"
 

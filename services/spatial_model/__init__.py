@@ -1,1 +1,2 @@
-"""The spatial_model service (its issue fills this package)."""
+"""The spatial_model service: learns regions, exits, doors, trails, conveyors and the skeleton
+after each reached target (docs/semaforr.md §5)."""

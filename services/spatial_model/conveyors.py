@@ -1,4 +1,4 @@
-"""Conveyors: a grid whose cells count the trails that entered them (semaforr.md §5.7)."""
+"""Conveyors: a grid whose cells count the trails that entered them (docs/semaforr.md §5.7)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Doors: arcs of a region's circle that generalise its exits (semaforr.md §5.5)."""
+"""Doors: arcs of a region's circle that generalise its exits (docs/semaforr.md §5.5)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Exits: where a path crossed from one region's circle into another's (semaforr.md §5.4)."""
+"""Exits: where a path crossed from one region's circle into another's (docs/semaforr.md §5.4)."""
 
 from __future__ import annotations
 

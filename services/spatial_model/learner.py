@@ -1,5 +1,5 @@
 """Learning after a reached target, in the spec's order: trail, conveyors, regions, exits,
-doors, skeleton (semaforr.md §5.2). Pure: a model and a task's states in, a new model out."""
+doors, skeleton (docs/semaforr.md §5.2). Pure: a model and a task's states in, a new model out."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The spatial model as the Advisors query it (semaforr.md §5.9), indexed once per revision
+"""The spatial model as the Advisors query it (docs/semaforr.md §5.9), indexed once per revision
 so that a decision's cost stays bounded as the model grows."""
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ class ModelIndex:
         for i, r in enumerate(regions):
             angles = [math.atan2(e.y - r.y, e.x - r.x) for e in r.exits]
             # Based on exits and their spread, not on doors: a corridor crossed once has two
-            # lone exits on opposite sides and is no dead end (semaforr.md §9.8).
+            # lone exits on opposite sides and is no dead end (docs/semaforr.md §9.8).
             self.dead_end.append(
                 len(r.exits) <= 1 or smallest_arc(angles) < self.model.dead_end_spread
             )

@@ -1,4 +1,4 @@
-"""Regions: circles of free space learned from one task's states (semaforr.md §5.3)."""
+"""Regions: circles of free space learned from one task's states (docs/semaforr.md §5.3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Trails: a path refined backward into the markers that could sense each other (§5.6)."""
+"""Trails: a path refined backward into the markers that could sense each other
+(docs/semaforr.md §5.6)."""
 
 from __future__ import annotations
 

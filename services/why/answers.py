@@ -1,7 +1,7 @@
 """The three answers to one decision: "Why did you do that?", "How sure are you?" and
 "Why not <alternative>?", for tier-3 votes, tier-1 mandates and the only-pause case.
 
-Pure functions of a validated DecisionRecord and a Profile (why.md §3-§10).
+Pure functions of a validated DecisionRecord and a Profile (docs/why.md §3-§10).
 """
 
 from __future__ import annotations
@@ -170,7 +170,7 @@ def _strongest_side(
     opposing: bool,
 ) -> str:
     """The original's side: only the strongest bucket; its first member says the phrase,
-    later members give their bare rationale (why.md §5)."""
+    later members give their bare rationale (docs/why.md §5)."""
     if not members:
         return ""
     bucket = strongest(index for index, _, _ in members)

@@ -1,4 +1,5 @@
-"""The original node's published text: all answers of one decision as one string (why.md §10)."""
+"""The original node's published text: all answers of one decision as one string
+(docs/why.md §10)."""
 
 from __future__ import annotations
 

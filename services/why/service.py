@@ -1,5 +1,5 @@
 """The Why service: explains every decision as it arrives (published on `why/explanation`)
-and answers `why/explain` from any Zenoh client (interfaces.md, "The explain query")."""
+and answers `why/explain` from any Zenoh client (docs/interfaces.md, "The explain query")."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Tier-3 statistics of one decision: t-support, agreement G, overall support T, confidence L.
 
-Follows why.md §4: sums in the order the comments were given (advisors) and in action
+Follows docs/why.md §4: sums in the order the comments were given (advisors) and in action
 order (column totals), a two-pass mean-then-squares spread, and exact zero tests on the
 spread. `sample` divides by n - 1 as the paper's numbers require; `population` by n as
 the original code does.

@@ -13,7 +13,7 @@ def join_list(items: list[str], serial_comma: bool) -> str:
 
 def join_list_dropping_second_to_last(items: list[str]) -> str:
     """The original's join of three or more mild opposers: the second-to-last item is lost
-    and the last is written twice ("c1, c3 and c3"), why.md §5."""
+    and the last is written twice ("c1, c3 and c3"), docs/why.md §5."""
     if len(items) < 3:
         return join_list(items, serial_comma=False)
     return "".join(item + ", " for item in items[:-2]) + items[-1] + " and " + items[-1]

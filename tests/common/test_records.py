@@ -17,7 +17,7 @@ from common.records import (
 )
 from common.validation import decode_record_json, decode_record_msgpack
 
-#: The decision record exactly as interfaces.md shows it.
+#: The decision record exactly as docs/interfaces.md shows it.
 INTERFACES_EXAMPLE = """{
   "decision": 1234,
   "target": [30.3, 18.7],

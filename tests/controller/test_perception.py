@@ -1,4 +1,4 @@
-"""Perception helpers and kmax on hand-made scans (semaforr.md §1, §3.1)."""
+"""Perception helpers and kmax on hand-made scans (docs/semaforr.md §1, §3.1)."""
 
 from __future__ import annotations
 

@@ -43,7 +43,7 @@ def test_victory_abstains_when_the_target_is_hidden() -> None:
 
 
 def test_victory_abstains_for_a_target_seen_through_a_gap_too_narrow_to_drive() -> None:
-    """The deadlock of semaforr.md §9.2: a target seen through a 0.3 m slit. Without the
+    """The deadlock of docs/semaforr.md §9.2: a target seen through a 0.3 m slit. Without the
     corridor check VICTORY keeps turning toward it; with it, VICTORY leaves it to tier 3."""
     walls = np.vstack([box(20, 10), [[4, 0, 4, 4.85], [4, 5.15, 4, 10]]])
     scan = scan_in(walls, 3.5, 5, 0.6)  # 0.5 m from the slit, heading 0.6 rad away from it

@@ -35,7 +35,7 @@ def test_the_spec_of_the_freights_laser() -> None:
     assert spec.beams == 660
     assert spec.angle_min == -1.91986 and spec.range_max == 25.0
     # 660 beams from -1.91986 by 0.005817: beam 659 at 1.9135 rad, short of the nominal
-    # end angle 1.9194, and beam 330 at -0.00025 rad, straight ahead (semaforr.md §8).
+    # end angle 1.9194, and beam 330 at -0.00025 rad, straight ahead (docs/semaforr.md §8).
     assert spec.angle_max == pytest.approx(1.9135, abs=1e-4) and spec.angle_max <= 1.9194
     assert spec.relative_angles()[330] == pytest.approx(-0.00025, abs=1e-5)
 

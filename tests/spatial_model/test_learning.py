@@ -1,4 +1,4 @@
-"""Each learning step on hand-made paths (semaforr.md §5)."""
+"""Each learning step on hand-made paths (docs/semaforr.md §5)."""
 
 from __future__ import annotations
 

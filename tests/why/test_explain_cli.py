@@ -32,7 +32,7 @@ def test_a_record_file(tmp_path: Path) -> None:
     status, (line,) = run("--record", str(path))
     assert status == 0
     assert line["decision"] == 1234 and line["profile"] == "paper" and line["tier"] == "tier3"
-    # The sentence interfaces.md shows in its reply example.
+    # The sentence docs/interfaces.md shows in its reply example.
     assert line["answers"]["why"] == (
         "Although I don't want to go somewhere I've been, I decided to move forward a lot "
         "because I want to get close to our target."

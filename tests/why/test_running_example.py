@@ -62,7 +62,8 @@ def test_the_papers_sentences_word_for_word() -> None:
 
 
 def test_the_original_reads_it_with_population_spread() -> None:
-    """why.md §16: the original says "really want" and drops the second confidence sentence."""
+    """docs/why.md §16: the original says "really want" and drops the second confidence
+    sentence."""
     record = DecisionRecord(
         decision=1,
         tier=3,

@@ -12,7 +12,7 @@ from tests.shared_data import DATA
 
 KINDS = {"0": "forward", "1": "right", "2": "left"}
 
-#: Quirks that are §15 defects (why.md), with the expected fields each one affects.
+#: Quirks that are §15 defects (docs/why.md), with the expected fields each one affects.
 DEFECT_FIELDS: dict[str, set[str]] = {
     "slight_oppose_3plus_duplicates_last": {"why", "full_text"},
     "advisor_without_rationale_text": {"why", "why_not", "why_not_all", "full_text"},

@@ -1,4 +1,4 @@
-"""The five commonsense Advisors (semaforr.md §4.3), which comment in every decision."""
+"""The five commonsense Advisors (docs/semaforr.md §4.3), which comment in every decision."""
 
 from __future__ import annotations
 

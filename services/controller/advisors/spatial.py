@@ -1,4 +1,4 @@
-"""The six spatial-model Advisors (semaforr.md §4.3), over a ModelIndex. Each abstains
+"""The six spatial-model Advisors (docs/semaforr.md §4.3), over a ModelIndex. Each abstains
 (returns None) while there is no model or its commenting condition fails."""
 
 from __future__ import annotations
@@ -145,7 +145,8 @@ def sees_segment(scan: Scan, a: tuple[float, float], b: tuple[float, float]) -> 
 @dataclass
 class Trailer:
     """Follow a remembered trail toward the target: -|p - m*|, m* its furthest visible marker.
-    The trail is chosen once per target, the first decision one qualifies (§5.6)."""
+    The trail is chosen once per target, the first decision one qualifies
+    (docs/semaforr.md §5.6)."""
 
     name: str = "Trailer"
     turns_only: bool = False
