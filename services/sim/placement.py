@@ -1,4 +1,4 @@
-"""Where the robot may start and which targets a world keeps (world-format.md, `start` and
+"""Where the robot may start and which targets a world keeps (docs/worlds.md, `start` and
 the four rules of `target_sets`)."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Where a disc robot can drive: a flood fill over a grid of cells clear of every wall.
 
 Used to prove generated floors connected and their targets reachable, and to drop the
-unreachable targets of imported worlds (world-format.md, rule 4: within 0.9 m of the
+unreachable targets of imported worlds (docs/worlds.md, rule 4: within 0.9 m of the
 target, on cells more than the robot's radius from walls).
 """
 
@@ -80,7 +80,7 @@ def exact_free_space(
     resolution: float = 0.05,
 ) -> FreeSpace:
     """Flood-fill from the start the cells whose centres are more than `radius` from every
-    wall segment, measured exactly (world-format.md, rule 4, decides which imported
+    wall segment, measured exactly (docs/worlds.md, rule 4, decides which imported
     targets a world keeps, so it may not err either way as `free_space` may)."""
     x0, y0, x1, y1 = bounds
     nx = math.ceil((x1 - x0) / resolution)

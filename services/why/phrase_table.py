@@ -1,4 +1,4 @@
-"""The profiles' one lookup: a value takes the phrase of its interval (why.md §2.2)."""
+"""The profiles' one lookup: a value takes the phrase of its interval (docs/why.md §2.2)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """The semaforr-2021 profile's answer to "Why are you going this way?": the original why_plan
-node's four lines (why.md §13, tier2.md §4) from the Plan's raw costs and lengths.
+node's four lines (docs/docs/why.md §13) from the Plan's raw costs and lengths.
 
 dC = the chosen plan's raw cost by its own planner's objective minus the alternative's cost by
 the same objective; dD = the chosen plan's length minus the alternative's. Each takes a degree

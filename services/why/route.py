@@ -2,7 +2,7 @@
 waypoints to the target, as a companion would say it ("We will go straight about 10 meters,
 turn left through the doorway, then go about 4 meters to reach our target.").
 
-Each change of heading is binned into eight 45-degree sectors (tier2.md §5), measured from the
+Each change of heading is binned into eight 45-degree sectors (docs/why.md §13), measured from the
 heading the current leg started with so that gentle bends do not add up unspoken; straight legs
 merge; legs shorter than the profile's `min_leg` fold into the next one.
 """

@@ -91,7 +91,7 @@ def _strongest_side(
     opposing: bool,
 ) -> str:
     """The original's side: only the strongest bucket; its first member says the phrase,
-    later members give their bare rationale (why.md §5)."""
+    later members give their bare rationale (docs/why.md §5)."""
     if not members:
         return ""
     bucket = strongest(index for index, _, _ in members)

@@ -1,4 +1,4 @@
-"""`import_menge` on small scenario folders the tests write, one rule of world-format.md at
+"""`import_menge` on small scenario folders the tests write, one rule of docs/worlds.md at
 a time, and on hunter-10 against the shipped ../shared/worlds/hunter-10.json."""
 
 from __future__ import annotations

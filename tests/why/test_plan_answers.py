@@ -263,7 +263,7 @@ def test_original_a_longer_plan_really_sure() -> None:
         "I prefer my plan because it's a lot better at following ways we've gone before.",
         "We could go your way since it's somewhat shorter but it could also be a lot worse at "
         "following ways we've gone before.",
-        # tier2.md §4's example of the "really sure" sentence.
+        # docs/why.md §13: the original's example of the "really sure" sentence.
         "I'm really sure because my plan is a lot better at following ways we've gone before "
         "and only somewhat longer than your plan.",
     ]
