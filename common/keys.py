@@ -58,6 +58,14 @@ class Keys:
         return f"{self.prefix}/controller/task"
 
     @property
+    def controller_tasks(self) -> str:
+        return f"{self.prefix}/controller/tasks"
+
+    @property
+    def controller_run(self) -> str:
+        return f"{self.prefix}/controller/run"
+
+    @property
     def controller_evaluate(self) -> str:
         return f"{self.prefix}/controller/evaluate"
 

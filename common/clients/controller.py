@@ -3,14 +3,17 @@ decisions (the Why service, the spatial-model learner)."""
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import msgspec
 
-from common.records import DecisionRecord
+from common.records import DecisionPage, DecisionRecord, RunInfo, TaskEvent, TaskPage
 from common.shell import Shell
 from common.validation import RecordError, convert_record, error_from_reply
 
-#: Decisions per `controller/decisions` range query (the controller serves at most 5,000).
+#: Decisions asked for at once when filling a gap (the controller pages its replies).
 FETCH_CHUNK = 1000
+T = TypeVar("T")
 
 
 class ControllerClient:
@@ -39,13 +42,36 @@ class ControllerClient:
         return None
 
     def fetch(self, first: int, last: int) -> list[DecisionRecord]:
-        """Stored decisions first..last, in chunks the controller serves (missing ones left out)."""
+        """Stored decisions first..last, page by page (missing ones left out)."""
         out: list[DecisionRecord] = []
-        for start in range(first, last + 1, FETCH_CHUNK):
-            end = min(last, start + FETCH_CHUNK - 1)
-            selector = f"{self.keys.controller_decisions}?from={start};to={end}"
-            for reply in self.shell.get(selector, timeout=20.0):
-                if reply.ok is not None:
-                    out += msgspec.msgpack.decode(reply.ok.payload.to_bytes(),
-                                                  type=list[DecisionRecord])  # fmt: skip
+        start: int | None = first
+        while start is not None and start <= last:
+            selector = f"{self.keys.controller_decisions}?from={start};to={last}"
+            page = self._one(selector, DecisionPage, timeout=20.0)
+            if page is None:
+                break
+            out += page.records
+            start = page.next
         return out
+
+    def tasks(self, first: int = 0) -> list[TaskEvent]:
+        """The run's task events from the `first`-th on, page by page."""
+        out: list[TaskEvent] = []
+        start: int | None = first
+        while start is not None:
+            page = self._one(f"{self.keys.controller_tasks}?from={start}", TaskPage)
+            if page is None:
+                break
+            out += page.events
+            start = page.next
+        return out
+
+    def run(self) -> RunInfo | None:
+        """What the controller is doing now (None if it does not answer)."""
+        return self._one(self.keys.controller_run, RunInfo, timeout=5.0)
+
+    def _one(self, selector: str, kind: type[T], timeout: float = 10.0) -> T | None:
+        for reply in self.shell.get(selector, timeout=timeout):
+            if reply.ok is not None:
+                return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=kind)
+        return None

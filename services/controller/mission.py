@@ -8,8 +8,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import msgspec
+
 from common.records import DecisionRecord, SensorState, TaskEvent
-from services.controller.cycle import DecisionCycle
+from services.controller.cycle import Decision, DecisionCycle
+from services.controller.decision_log import DecisionLog
 from services.controller.perception import Scan
 
 
@@ -111,24 +114,54 @@ class Mission:
         decision = self.cycle.decide(scan, self.target, model)
         self.task_decisions += 1
         step.action = decision.action
-        step.record = DecisionRecord(
-            decision=self.next_decision,
-            tier=decision.tier,
-            chosen=decision.action,
-            candidates=list(decision.candidates) or [decision.action],
-            vetoes=decision.vetoes,
-            comments=decision.comments,
-            target=self.target,
-            pose=(state.pose.x, state.pose.y, state.pose.theta),
-            task=self.task,
-            mode=decision.mode,
-            max_forward=decision.kmax,
-            run=self.run,
-            time=state.time,
-            scan=state.ranges,
-            laser=state.laser,
-            model_revision=revision,
-            timings=decision.timings,
-        )
+        step.record = decision_record(decision, state, self.target, ident=self.next_decision,
+                                      run=self.run, revision=revision, task=self.task)  # fmt: skip
         self.next_decision += 1
         return step
+
+    def resume(self, log: DecisionLog) -> None:
+        """Carry on a run from its log: the target it was on and that target's memory."""
+        finished = [e for e in log.tasks if e.kind in ("reached", "abandoned")]
+        self.task = len(finished)
+        self.outcomes = [e.kind for e in finished]
+        self.started = bool(log.tasks)
+        self.next_decision = log.last_decision + 1
+        for ident in sorted(log.index):
+            payload = log.read_payload(ident)
+            assert payload is not None
+            record = msgspec.msgpack.decode(payload, type=DecisionRecord)
+            if record.task == self.task and record.pose is not None:
+                self.task_decisions += 1
+                self.cycle.replay(record.pose, record.chosen)
+
+
+def decision_record(
+    decision: Decision,
+    state: SensorState,
+    target: tuple[float, float],
+    *,
+    ident: int,
+    run: str,
+    revision: int | None,
+    task: int | None = None,
+) -> DecisionRecord:
+    """The one way a DecisionRecord is made, for a real decision or a hypothetical one."""
+    return DecisionRecord(
+        decision=ident,
+        tier=decision.tier,
+        chosen=decision.action,
+        candidates=list(decision.candidates) or [decision.action],
+        vetoes=decision.vetoes,
+        comments=decision.comments,
+        target=target,
+        pose=(state.pose.x, state.pose.y, state.pose.theta),
+        task=task,
+        mode=decision.mode,
+        max_forward=decision.kmax,
+        run=run,
+        time=state.time,
+        scan=state.ranges,
+        laser=state.laser,
+        model_revision=revision,
+        timings=decision.timings,
+    )

@@ -1,57 +1,39 @@
-"""The controller as a Zenoh service: it drives the simulator over `sim/act`, logs every
-decision before publishing it on `controller/decision`, publishes TaskEvents on
-`controller/task`, and serves `controller/decisions` and `controller/evaluate`."""
+"""The controller as a Zenoh service: it drives the simulator over `sim/act` (the one drive
+loop, services/controller/drive.py), logs every decision before publishing it on
+`controller/decision`, publishes TaskEvents on `controller/task`, and answers
+`controller/decisions`, `controller/tasks`, `controller/run` and `controller/evaluate`."""
 
 from __future__ import annotations
 
 import argparse
-import copy
 import logging
-import math
 import os
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import msgspec
 
-from common.actions import Action, parse_action
+from common.clients.sim import SimClient
 from common.exit_codes import NO_ROUTER, OK, USAGE
-from common.records import ActResult, DecisionRecord, Pose, ResetRequest, SensorState, TaskEvent
-from common.requests import JSON, MSGPACK, Reply, Request, decode_payload
+from common.records import DecisionRecord, SensorState, TaskEvent
 from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
-from common.validation import RecordError, error_from_reply
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
+from services.controller.drive import Hooks, drive
 from services.controller.mission import Mission
 from services.controller.model_feed import ModelFeed
-from services.controller.perception import Scan
 from services.controller.profile import (
     PROFILES,
     ControllerProfile,
     load_controller_profile,
     tuned,
 )
-from services.controller.targets import TargetsError, parse_targets_file
-from services.sim.laser import LaserSpec
+from services.controller.queries import ControllerQueries
+from services.controller.targets import TargetsError, mission_targets
 
 log = logging.getLogger("whynav.controller")
-#: The most decisions one `controller/decisions` query may ask for.
-MAX_RANGE = 5000
-
-
-class SimGone(Exception):
-    """The simulator did not answer."""
-
-
-class EvaluateRequest(msgspec.Struct, kw_only=True, omit_defaults=True):
-    """A hypothetical decision state: pose, optional target, optional scan."""
-
-    pose: Pose
-    target: tuple[float, float] | None = None
-    ranges: list[float] | None = None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -90,215 +72,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
-@dataclass
-class Sim:
-    """The controller's side of the simulator's keys."""
-
-    shell: Shell
-    timeout: float
-
-    def _get(self, key: str, payload: bytes | None = None) -> bytes:
-        for reply in self.shell.get(key, payload=payload, timeout=self.timeout):
-            if reply.ok is not None:
-                return reply.ok.payload.to_bytes()
-            if reply.err is not None:
-                raise error_from_reply(reply.err.payload.to_bytes(), "sim_error")
-        raise SimGone(key)
-
-    def act(self, action: Action) -> ActResult:
-        data = self._get(self.shell.keys.sim_act, msgspec.msgpack.encode(action))
-        return msgspec.msgpack.decode(data, type=ActResult)
-
-    def state(self) -> SensorState:
-        return msgspec.msgpack.decode(self._get(self.shell.keys.sim_state), type=SensorState)
-
-    def reset(self, pose: Pose | None) -> SensorState:
-        request = msgspec.msgpack.encode(ResetRequest(pose=pose))
-        return msgspec.msgpack.decode(self._get(self.shell.keys.sim_reset, request),
-                                      type=SensorState)  # fmt: skip
-
-    def scan(self, pose: Pose) -> SensorState:
-        data = self._get(self.shell.keys.sim_scan, msgspec.msgpack.encode(pose))
-        return msgspec.msgpack.decode(data, type=SensorState)
-
-    def world(self) -> dict[str, object]:
-        data = msgspec.json.decode(self._get(self.shell.keys.sim_world))
-        assert isinstance(data, dict)
-        return data
-
-    def wait(self) -> None:
-        """Until the simulator is there (or the controller is stopped: Stopped)."""
-        self.shell.wait_for("sim", what="the simulator")
-
-
-class ControllerCore:
-    """Mission, log and queries, without Zenoh: the shell feeds it states."""
-
-    def __init__(self, mission: Mission, decisions: DecisionLog) -> None:
-        self.mission = mission
-        self.log = decisions
-        self.lock = threading.Lock()
-        self._encoder = msgspec.json.Encoder()
-
-    def decisions(self, request: Request) -> Reply:
-        """`?id=N` or `?id=latest`: that record; `?from=N;to=M` (inclusive): an array of
-        the records in the range (one reply, so that no Zenoh consolidation can drop any)."""
-        p = request.parameters
-        as_json = p.get("format") == "json"
-        if "id" in p:
-            payload = self._payload(self._id(p["id"], "id"))
-            if not as_json:
-                return Reply(payload, MSGPACK)
-            record = msgspec.msgpack.decode(payload, type=DecisionRecord)
-            return Reply(self._encoder.encode(record), JSON)
-        if "from" not in p and "to" not in p:
-            raise RecordError("missing_id", "id: give ?id=N, ?id=latest or ?from=N;to=M", "id")
-        first = self._id(p.get("from", "1"), "from")
-        last = self._id(p.get("to", "latest"), "to")
-        if last < first:
-            raise RecordError("bad_range", f"to: {last} comes before from: {first}", "to")
-        if last - first + 1 > MAX_RANGE:
-            message = f"from/to: at most {MAX_RANGE} decisions a query"
-            raise RecordError("range_too_large", message, "from")
-        payloads = [self._payload(i) for i in range(first, last + 1) if i in self.log.index]
-        if as_json:
-            records = [msgspec.msgpack.decode(x, type=DecisionRecord) for x in payloads]
-            return Reply(self._encoder.encode(records), JSON)
-        return Reply(_msgpack_array(payloads), MSGPACK)
-
-    def _payload(self, ident: int) -> bytes:
-        payload = self.log.read_payload(ident)
-        if payload is None:
-            raise RecordError("unknown_decision", f"id: no decision {ident}", "id")
-        return payload
-
-    def _id(self, text: str, field: str) -> int:
-        if text == "latest":
-            if not self.log.index:
-                raise RecordError("no_decisions", f"{field}: no decision has been made yet", field)
-            return self.log.last_decision
-        try:
-            return int(text)
-        except ValueError:
-            raise RecordError("bad_id", f"{field}: {text!r} is not a decision id", field) from None
-
-    def evaluate(self, request: Request, sim: Sim | None) -> Reply:
-        """The decision the controller would make in a hypothetical state; changes nothing."""
-        ask = self._evaluate_request(request)
-        with self.lock:
-            cycle = copy.deepcopy(self.mission.cycle)
-            target = ask.target or self.mission.target
-        if ask.ranges is not None:
-            if len(ask.ranges) < 10 or not all(math.isfinite(r) and r >= 0 for r in ask.ranges):
-                raise RecordError("bad_scan", "ranges: need finite, non-negative ranges", "ranges")
-            spec = LaserSpec()
-            state = SensorState(
-                pose=ask.pose, ranges=ask.ranges, angle_min=spec.angle_min,
-                angle_increment=spec.angle_increment, range_max=spec.range_max, time=0.0, seq=0,
-            )  # fmt: skip
-        elif sim is not None:
-            try:
-                state = sim.scan(ask.pose)
-            except SimGone:
-                raise RecordError("sim_unavailable", "the simulator is not answering") from None
-        else:
-            raise RecordError("missing_scan", "ranges: give a scan (no simulator)", "ranges")
-        if target is None:
-            raise RecordError(
-                "no_target",
-                "target: the mission is over and no target was given, so there is nowhere to "
-                "head for; ask with a target (target=X,Y, or whynav ask what-if --target X Y)",
-                "target",
-            )
-        decision = cycle.decide(Scan.from_state(state), target)
-        record = DecisionRecord(
-            decision=0, tier=decision.tier, chosen=decision.action,
-            candidates=list(decision.candidates) or [decision.action], vetoes=decision.vetoes,
-            comments=decision.comments, target=target,
-            pose=(ask.pose.x, ask.pose.y, ask.pose.theta), mode=decision.mode,
-            max_forward=decision.kmax, run="hypothetical", scan=state.ranges,
-            timings=decision.timings,
-        )  # fmt: skip
-        if request.parameters.get("format") == "json" or "json" in request.encoding:
-            return Reply(self._encoder.encode(record), JSON)
-        return Reply(msgspec.msgpack.encode(record), MSGPACK)
-
-    @staticmethod
-    def _evaluate_request(request: Request) -> EvaluateRequest:
-        if request.payload:
-            return decode_payload(request, EvaluateRequest)
-        p = request.parameters
-        try:
-            x, y = float(p["x"]), float(p["y"])
-            theta = float(p.get("theta", "0"))
-            target = None
-            if "tx" in p or "ty" in p:
-                target = (float(p["tx"]), float(p["ty"]))
-        except KeyError as e:
-            raise RecordError("bad_pose", f"{e.args[0]}: missing", str(e.args[0])) from None
-        except ValueError as e:
-            raise RecordError("bad_pose", f"pose: {e}", "pose") from None
-        if not all(math.isfinite(v) for v in (x, y, theta)):
-            raise RecordError("bad_pose", "pose: x, y and theta must be finite", "pose")
-        return EvaluateRequest(pose=Pose(x, y, theta), target=target)
-
-
-def _msgpack_array(items: list[bytes]) -> bytes:
-    """A MessagePack array of already-encoded items, without decoding them."""
-    n = len(items)
-    if n < 16:
-        head = bytes([0x90 | n])
-    elif n < 1 << 16:
-        head = b"\xdc" + n.to_bytes(2, "big")
-    else:
-        head = b"\xdd" + n.to_bytes(4, "big")
-    return head + b"".join(items)
-
-
-def _targets(args: argparse.Namespace, sim: Sim) -> list[tuple[float, float]]:
-    if Path(args.targets).is_file():
-        targets = parse_targets_file(args.targets)
-    else:
-        sets = sim.world().get("target_sets", {})
-        assert isinstance(sets, dict)
-        if args.targets not in sets:
-            raise TargetsError(f"the simulator's world has no target set {args.targets!r} "
-                               f"(it has: {', '.join(sets)})")  # fmt: skip
-        targets = [(float(x), float(y)) for x, y in sets[args.targets]]
-    return targets[: args.first] if args.first else targets
-
-
-def _logged_run(decisions: DecisionLog) -> str:
-    """The run id of a log being carried on, so a resumed run keeps its id."""
-    payload = decisions.read_payload(decisions.last_decision)
-    return msgspec.msgpack.decode(payload, type=DecisionRecord).run if payload else ""
-
-
-def _resume(mission: Mission, decisions: DecisionLog) -> None:
-    """Carry on a run from its log: the target it was on and that target's memory."""
-    finished = [e for e in decisions.tasks if e.kind in ("reached", "abandoned")]
-    mission.task = len(finished)
-    mission.outcomes = [e.kind for e in finished]
-    mission.started = bool(decisions.tasks)
-    mission.next_decision = decisions.last_decision + 1
-    for ident in sorted(decisions.index):
-        payload = decisions.read_payload(ident)
-        assert payload is not None
-        record = msgspec.msgpack.decode(payload, type=DecisionRecord)
-        if record.task == mission.task and record.pose is not None:
-            mission.task_decisions += 1
-            mission.cycle.replay(record.pose, record.chosen)
-
-
 def main(args: argparse.Namespace) -> int:
     configure_logging("controller")
     profile = load_controller_profile(args.profile)
     if args.decision_limit is not None:
         profile = tuned(profile, decision_limit=args.decision_limit)
-    options = ZenohOptions.from_args(args)
     try:
-        with Shell("controller", options) as shell:
-            return _serve(shell, args, profile)
+        with Shell("controller", ZenohOptions.from_args(args)) as shell:
+            return serve(shell, args, profile)
     except NoRouter as e:
         log.error("%s", no_router_message(str(e)))
         return NO_ROUTER
@@ -307,56 +88,57 @@ def main(args: argparse.Namespace) -> int:
         return OK
 
 
-def _serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) -> int:
+def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) -> int:
+    """Drive the mission (carrying on a logged one) and answer queries until stopped."""
     keys = shell.keys
-    sim = Sim(shell, args.sim_timeout)
+    sim = SimClient(shell, args.sim_timeout)
     sim.wait()
     try:
-        targets = _targets(args, sim)
+        targets = mission_targets(args.targets, args.first, sim.world)
     except TargetsError as e:
         log.error("%s", e)
         return USAGE
     decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
     feed = ModelFeed(shell, args.model_wait)
-    run_id = args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
-    mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run_id,
+    run = args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
+    mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run,
                       model=feed.current)  # fmt: skip
     resumed = bool(decisions.index or decisions.tasks)
     if resumed:
-        _resume(mission, decisions)
+        mission.resume(decisions)
         log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
-    core = ControllerCore(mission, decisions)
+    lock = threading.Lock()
+    queries = ControllerQueries(mission, decisions, lock, sim, feed.current, profile.name)
     decision_pub = shell.publisher(keys.controller_decision)
     task_pub = shell.publisher(keys.controller_task)
-    shell.serve(keys.controller_evaluate, lambda r: core.evaluate(r, sim))
-    shell.serve(keys.controller_decisions, core.decisions)
+    shell.serve(keys.controller_evaluate, queries.evaluate)
+    shell.serve(keys.controller_decisions, queries.decisions)
+    shell.serve(keys.controller_tasks, queries.tasks)
+    shell.serve(keys.controller_run, queries.run)
     shell.announce()
-    state = sim.state() if resumed else sim.reset(None)
+    state = sim.sense() if resumed else sim.reset(None)
     log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
 
-    def drive() -> None:
-        nonlocal state
+    def events(happened: list[TaskEvent], now: SensorState) -> SensorState:
+        for event in happened:
+            task_pub.put(decisions.append_task(event))
+            _log_event(event, mission, len(targets))
+        return now
+
+    def decided(record: DecisionRecord) -> None:
+        decision_pub.put(decisions.append_decision(record))
+
+    hooks = Hooks(events=events, reached=feed.await_next, decided=decided,
+                  stopped=shell.stop.is_set, lock=lock)  # fmt: skip
+
+    def mission_loop() -> None:
         try:
-            while not shell.stop.is_set():
-                with core.lock:
-                    events = mission.advance(state).events
-                for event in events:
-                    task_pub.put(core.log.append_task(event))
-                    _log_event(event, mission, len(targets))
-                if mission.target is None:
-                    break
-                if any(e.kind == "reached" for e in events):
-                    feed.await_next()  # learning happens between targets: decide with its model
-                with core.lock:
-                    step = mission.decide(state)
-                assert step.record is not None and step.action is not None
-                decision_pub.put(decisions.append_decision(step.record))
-                state = _execute(sim, parse_action(step.action), state)
+            drive(sim, mission, state, hooks)
         finally:
             if not args.linger:
                 shell.request_stop()
 
-    shell.worker(drive, "controller-drive")
+    shell.worker(mission_loop, "controller-drive")
     shell.run()
     feed.close()
     decisions.close()
@@ -364,30 +146,14 @@ def _serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) -
     return OK
 
 
+def _logged_run(decisions: DecisionLog) -> str:
+    """The run id of a log being carried on, so a resumed run keeps its id."""
+    payload = decisions.read_payload(decisions.last_decision)
+    return msgspec.msgpack.decode(payload, type=DecisionRecord).run if payload else ""
+
+
 def _log_event(event: TaskEvent, mission: Mission, total: int) -> None:
     if event.kind == "mission_done":
         log.info("mission done: %d of %d targets reached", mission.outcomes.count("reached"), total)
     else:
         log.info("target %d %s after %d decisions", event.task + 1, event.kind, event.decisions)
-
-
-def _execute(sim: Sim, action: Action, state: SensorState) -> SensorState:
-    """Carry out an action; if the simulator is gone, pause until it is back, put the
-    robot back where this decision was made if it came back fresh, and try again."""
-    while True:
-        try:
-            return sim.act(action).state
-        except SimGone:
-            log.warning("the simulator stopped answering; pausing")
-        sim.wait()
-        try:
-            now = sim.state()
-            if (now.pose.x, now.pose.y, now.pose.theta) != (state.pose.x, state.pose.y,
-                                                            state.pose.theta):  # fmt: skip
-                if now.seq == 0:  # a fresh simulator: back to where the decision was made
-                    sim.reset(state.pose)
-                else:
-                    return now  # the action was carried out before the simulator went away
-        except SimGone:
-            continue
-        log.info("the simulator is back; resuming")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -32,3 +33,20 @@ def parse_targets_file(path: str | Path) -> list[tuple[float, float]]:
     if not targets:
         raise TargetsError(f"{path}: no targets")
     return targets
+
+
+def mission_targets(
+    name: str, first: int | None, world: Callable[[], dict[str, object]]
+) -> list[tuple[float, float]]:
+    """The targets of a mission: a file of `x y` lines, or a target set of the simulator's
+    world (`world()` asks for it); the first `first` of them when given."""
+    if Path(name).is_file():
+        targets = parse_targets_file(name)
+    else:
+        sets = world().get("target_sets", {})
+        assert isinstance(sets, dict)
+        if name not in sets:
+            raise TargetsError(f"the simulator's world has no target set {name!r} "
+                               f"(it has: {', '.join(sets)})")  # fmt: skip
+        targets = [(float(x), float(y)) for x, y in sets[name]]
+    return targets[:first] if first else targets

@@ -15,7 +15,8 @@ import zenoh
 from mcap.reader import make_reader
 
 from common.keys import Keys
-from common.records import DecisionRecord, TaskEvent
+from common.records import DecisionPage, DecisionRecord, RunInfo, TaskEvent, TaskPage
+from services.controller.queries import PAGE_BYTES
 from services.sim.world import default_world
 from tests.integration.harness import Processes, client, router, wait_alive
 
@@ -117,11 +118,39 @@ def test_decisions_are_served_by_id_range_and_latest(full_run: Any) -> None:
     [(ok, data)] = ask(session, f"{keys.controller_decisions}?id=3;format=json")
     assert ok and json.loads(data)["decision"] == 3
     [(ok, data)] = ask(session, f"{keys.controller_decisions}?from=5;to=9")
-    records = msgspec.msgpack.decode(data, type=list[DecisionRecord])
-    assert [r.decision for r in records] == [5, 6, 7, 8, 9]
-    assert records[0] == listener.decisions[4]
+    page = msgspec.msgpack.decode(data, type=DecisionPage)
+    assert [r.decision for r in page.records] == [5, 6, 7, 8, 9] and page.next is None
+    assert page.records[0] == listener.decisions[4]
     [(ok, data)] = ask(session, f"{keys.controller_decisions}?from=1;to=20;format=json")
-    assert [r["decision"] for r in json.loads(data)] == list(range(1, 21))
+    assert [r["decision"] for r in json.loads(data)["records"]] == list(range(1, 21))
+
+
+def test_a_long_range_comes_a_bounded_page_at_a_time(full_run: Any) -> None:
+    session, keys, listener, _, _ = full_run
+    last = listener.decisions[-1].decision
+    seen: list[int] = []
+    start: int | None = 1
+    pages = 0
+    while start is not None:
+        [(ok, data)] = ask(session, f"{keys.controller_decisions}?from={start};to={last}")
+        assert ok and len(data) <= PAGE_BYTES + 64 * 1024  # one record may top a page up
+        page = msgspec.msgpack.decode(data, type=DecisionPage)
+        seen += [r.decision for r in page.records]
+        start, pages = page.next, pages + 1
+    assert seen == list(range(1, last + 1)) and pages > 1
+
+
+def test_task_events_and_the_run_are_served(full_run: Any) -> None:
+    session, keys, listener, _, _ = full_run
+    [(ok, data)] = ask(session, f"{keys.controller_tasks}?from=0")
+    page = msgspec.msgpack.decode(data, type=TaskPage)
+    assert ok and [e.kind for e in page.events] == [e.kind for e in listener.tasks]
+    [(ok, data)] = ask(session, f"{keys.controller_tasks}?from=2;format=json")
+    assert ok and len(json.loads(data)["events"]) == len(listener.tasks) - 2
+    [(ok, data)] = ask(session, keys.controller_run)
+    info = msgspec.msgpack.decode(data, type=RunInfo)
+    assert ok and info.decisions == listener.decisions[-1].decision and info.target is None
+    assert info.run == listener.decisions[0].run
 
 
 @pytest.mark.parametrize(
@@ -130,7 +159,8 @@ def test_decisions_are_served_by_id_range_and_latest(full_run: Any) -> None:
         ("?id=999999", "unknown_decision"),
         ("?id=abc", "bad_id"),
         ("?from=9;to=5", "bad_range"),
-        ("?from=1;to=100000", "range_too_large"),
+        ("?from=-5;to=10", "bad_id"),
+        ("?from=1;to=99999999999999999999", "bad_id"),
         ("", "missing_id"),
     ],
 )
