@@ -6,25 +6,23 @@ from __future__ import annotations
 
 import argparse
 import logging
-import threading
-from collections.abc import Callable
 from pathlib import Path
 
 import msgspec
 
 from common.clients.controller import ControllerClient
 from common.exit_codes import NO_ROUTER, OK, USAGE
-from common.records import DecisionRecord, TaskEvent
-from common.requests import MSGPACK, Reply, Request, encode_like
+from common.records import SpatialModel
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
-from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.spatial_model import store
+from services.spatial_model.core import SpatialModelCore
 from services.spatial_model.keeper import ModelKeeper
 from services.spatial_model.params import load_params
 
 log = logging.getLogger("whynav.spatial_model")
-MAX_WAIT = 30.0
+#: At start, how long to wait for the controller to catch up on what it did meanwhile (s).
+CATCH_UP_WAIT = 10.0
 #: Messages waiting for the learner at most (a flood is dropped, and missed decisions of a
 #: reached target are fetched from the controller again).
 INBOX_CAPACITY = 20_000
@@ -37,72 +35,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--param", action="append", default=[], metavar="NAME=VALUE",
         help="override a learning parameter (e.g. door_a=1.2, conveyor_cell=1.0)",
     )  # fmt: skip
-
-
-#: (first, last) -> the stored decisions first..last (those the controller still has).
-Fetch = Callable[[int, int], list[DecisionRecord]]
-
-
-class SpatialModelCore:
-    """Learning and serving, without Zenoh; a worker thread feeds it messages."""
-
-    def __init__(self, keeper: ModelKeeper, folder: Path) -> None:
-        self.keeper = keeper
-        self.folder = folder
-        self.changed = threading.Condition()
-        self._records = msgspec.msgpack.Decoder(DecisionRecord)
-        self._events = msgspec.msgpack.Decoder(TaskEvent)
-
-    def on_decision(self, payload: bytes) -> None:
-        try:
-            record = self._records.decode(payload)
-        except (msgspec.DecodeError, msgspec.ValidationError) as e:
-            log.warning("ignored a bad decision message: %s", e)
-            return
-        self.keeper.observe_record(record)
-
-    def on_event(self, payload: bytes, fetch: Fetch | None = None) -> bool:
-        """A task event; True if the model changed. `fetch(first, last)` returns missed
-        decisions of the task from the controller's log."""
-        try:
-            event = self._events.decode(payload)
-        except (msgspec.DecodeError, msgspec.ValidationError) as e:
-            log.warning("ignored a bad task message: %s", e)
-            return False
-        if event.kind == "reached" and fetch is not None:
-            missing = self.keeper.recorder.missing(event)
-            if missing:
-                for record in fetch(missing[0], missing[-1]):
-                    self.keeper.observe_record(record)
-                if self.keeper.recorder.missing(event):
-                    log.warning("could not fetch every missed decision of target %d from the "
-                                "controller", event.task + 1)  # fmt: skip
-        with self.changed:
-            learned = self.keeper.observe_event(event)
-            if learned:
-                store.save(self.folder, self.keeper.model, self.keeper.traces)
-                self.changed.notify_all()
-        return learned
-
-    def model(self, request: Request) -> Reply:
-        """The current model; with `min_revision=N`, wait (at most `timeout` s) for it."""
-        p = request.parameters
-        try:
-            wanted = int(p.get("min_revision", "0"))
-            timeout = min(float(p.get("timeout", "5")), MAX_WAIT)
-        except ValueError:
-            raise RecordError("bad_parameter", "min_revision/timeout: not a number",
-                              "min_revision") from None  # fmt: skip
-        with self.changed:
-            ok = self.changed.wait_for(lambda: self.keeper.model.revision >= wanted, timeout)
-            model = self.keeper.model
-        if not ok:
-            raise RecordError("revision_not_reached",
-                              f"min_revision: {wanted} not reached in {timeout} s; the model is "
-                              f"at revision {model.revision}", "min_revision")  # fmt: skip
-        if p.get("format") == "json":
-            return encode_like(Request(request.key, {"format": "json"}, None, ""), model)
-        return Reply(msgspec.msgpack.encode(model), MSGPACK)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -131,21 +63,35 @@ def main(args: argparse.Namespace) -> int:
 
 
 def serve(shell: Shell, core: SpatialModelCore) -> None:
-    """Learn from the controller's messages and serve the model until stopped."""
+    """Learn from the controller's messages and serve the model until stopped. Targets the
+    controller reached while the learner was away are learned from its log: at start, and
+    whenever a reached target shows that some before it went unheard."""
     keys = shell.keys
     inbox: Inbox[tuple[str, bytes]] = Inbox("spatial_model", INBOX_CAPACITY)
     publisher = shell.publisher(keys.spatial_update)
-    fetch = ControllerClient(shell).fetch
+    controller = ControllerClient(shell)
     shell.subscribe(keys.controller_decision, inbox, "decision")
     shell.subscribe(keys.controller_task, inbox, "task")
 
+    def publish(model: SpatialModel) -> None:
+        publisher.put(msgspec.msgpack.encode(model))
+
+    def catch_up() -> None:
+        info = controller.run()
+        if info is not None:
+            for model in core.catch_up(info.run, controller.tasks, controller.fetch):
+                publish(model)
+
     def learn() -> None:
+        if shell.wait_for("controller", CATCH_UP_WAIT, what="the controller"):
+            catch_up()
         while (item := inbox.take(shell.stop)) is not None:
             kind, payload = item
             if kind == "decision":
                 core.on_decision(payload)
-            elif core.on_event(payload, fetch):
-                publisher.put(msgspec.msgpack.encode(core.keeper.model))
+            elif core.on_event(payload, controller.fetch):
+                publish(core.keeper.model)
+                catch_up()  # anything reached before this one that was never heard
 
     shell.worker(learn, "spatial_model-learner")
     shell.serve(keys.spatial_model, core.model, workers=4)

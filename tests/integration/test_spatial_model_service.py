@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -71,9 +72,41 @@ def test_bad_messages_are_ignored_and_it_keeps_serving(learned: Any) -> None:
     before = model_of(session, keys.spatial_model)
     session.put(keys.controller_decision, b"\xc1\xc1 not a record")
     session.put(keys.controller_task, msgspec.msgpack.encode({"kind": "reached"}))
-    time.sleep(0.5)
+    deadline = time.monotonic() + 30
+    while processes.log("spatial_model").count("ignored a bad") < 2:
+        assert time.monotonic() < deadline, processes.log("spatial_model")[-2000:]
+        time.sleep(0.05)  # polling the learner's log for the lines
     assert model_of(session, keys.spatial_model) == before
-    assert "ignored a bad" in processes.log("spatial_model")
+
+
+def test_hostile_model_queries_are_refused_at_once_and_never_starve_others(
+    learned: Any,
+) -> None:
+    session, keys, *_ = learned
+    current = model_of(session, keys.spatial_model).revision
+    cases = [
+        ("min_revision=99999999999999999999;timeout=nan", "bad_parameter"),
+        (f"min_revision={current + 1};timeout=nan", "bad_parameter"),
+        (f"min_revision={current + 1};timeout=-1", "bad_parameter"),
+        (f"min_revision={current + 10**6};timeout=1", "revision_out_of_reach"),
+        ("min_revision=-3", "bad_parameter"),
+    ]
+    for params, code in cases:
+        began = time.monotonic()
+        [(ok, data)] = ask(session, f"{keys.spatial_model}?{params}")
+        assert not ok and json.loads(data)["error"] == code, (params, data)
+        assert time.monotonic() - began < 5
+        assert model_of(session, keys.spatial_model).revision == current
+    slow = threading.Thread(
+        target=ask,
+        args=(session, f"{keys.spatial_model}?min_revision={current + 5};timeout=8"),
+        daemon=True,
+    )
+    slow.start()  # one query waits its whole time ...
+    began = time.monotonic()
+    assert model_of(session, keys.spatial_model).revision == current  # ... another is served
+    assert time.monotonic() - began < 4
+    slow.join(30)
 
 
 def test_a_restarted_learner_carries_on_with_what_it_had(learned: Any) -> None:
@@ -97,3 +130,25 @@ def test_model_plot(learned: Any, tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_targets_reached_while_the_learner_was_down_are_learned_on_its_return(
+    tmp_path: Path,
+) -> None:
+    keys = Keys("catchup")
+    with router(tmp_path) as (endpoint, processes), client(endpoint) as session:
+        processes.start("sim", "sim", "--router", endpoint, "--robot", keys.robot)
+        wait_alive(session, keys, "sim", processes)
+        listener = Listener(session, keys)
+        start_controller(processes, endpoint, keys, tmp_path / "run", "--first", "3",
+                         "--linger", "--model-wait", "0")  # fmt: skip
+        assert listener.done.wait(300), processes.log("controller")[-3000:]
+        reached = [f"{e.run}:{e.task}" for e in listener.tasks if e.kind == "reached"]
+        assert reached
+        processes.start("spatial_model", "spatial-model", "--router", endpoint, "--robot",
+                        keys.robot, "--run-dir", str(tmp_path / "model"))  # fmt: skip
+        wait_alive(session, keys, "spatial_model", processes)
+        model = model_of(session, f"{keys.spatial_model}?min_revision={len(reached)};timeout=30")
+        assert model.learned == reached and model.revision == len(reached)
+        assert "from the controller's log" in processes.log("spatial_model")
+        listener.close()

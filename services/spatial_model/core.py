@@ -1,0 +1,139 @@
+"""Learning and serving the model, without Zenoh: decisions and task events in (from the
+controller's publications, or fetched from its log when some were missed), the model out
+(persisted after every learning step, and served to whoever waits for a revision)."""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+from collections.abc import Callable
+from pathlib import Path
+
+import msgspec
+
+from common.records import DecisionRecord, SpatialModel, TaskEvent
+from common.requests import MSGPACK, Reply, Request, encode_like
+from common.validation import RecordError
+from services.spatial_model import store
+from services.spatial_model.keeper import ModelKeeper
+
+log = logging.getLogger("whynav.spatial_model")
+#: The longest a model query may wait for its revision (s).
+MAX_WAIT = 30.0
+#: A revision further ahead of the model than this will not come soon: refused at once.
+MAX_AHEAD = 10_000
+
+#: (first, last) -> the stored decisions first..last (those the controller still has).
+Fetch = Callable[[int, int], list[DecisionRecord]]
+#: (from index) -> the controller's task events of its current run from that index on.
+FetchTasks = Callable[[int], list[TaskEvent]]
+
+
+class SpatialModelCore:
+    """One worker thread feeds it; any number of query threads read the model."""
+
+    def __init__(self, keeper: ModelKeeper, folder: Path) -> None:
+        self.keeper = keeper
+        self.folder = folder
+        self.changed = threading.Condition()
+        self._records = msgspec.msgpack.Decoder(DecisionRecord)
+        self._events = msgspec.msgpack.Decoder(TaskEvent)
+        #: How many of the controller's task events of `_run` have been looked at.
+        self._tasks_seen = 0
+        self._run: str | None = None
+
+    # ----------------------------------------------------------------- learning
+
+    def on_decision(self, payload: bytes) -> None:
+        try:
+            record = self._records.decode(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError) as e:
+            log.warning("ignored a bad decision message: %s", str(e)[:200])
+            return
+        self.keeper.observe_record(record)
+
+    def on_event(self, payload: bytes, fetch: Fetch | None = None) -> bool:
+        """A task event as published; True if the model changed."""
+        try:
+            event = self._events.decode(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError) as e:
+            log.warning("ignored a bad task message: %s", str(e)[:200])
+            return False
+        return self.learn_event(event, fetch)
+
+    def learn_event(self, event: TaskEvent, fetch: Fetch | None) -> bool:
+        """Learn from a reached target, first fetching the decisions of it that were missed."""
+        if event.kind == "reached" and fetch is not None:
+            missing = self.keeper.recorder.missing(event)
+            if missing:
+                for record in fetch(missing[0], missing[-1]):
+                    self.keeper.observe_record(record)
+                if self.keeper.recorder.missing(event):
+                    log.warning("could not fetch every missed decision of target %d from the "
+                                "controller", event.task + 1)  # fmt: skip
+        with self.changed:
+            learned = self.keeper.observe_event(event)
+            if learned:
+                store.save(self.folder, self.keeper.model, self.keeper.traces)
+                self.changed.notify_all()
+        return learned
+
+    def catch_up(self, run: str, tasks: FetchTasks, fetch: Fetch) -> list[SpatialModel]:
+        """Learn every target of `run` the controller reached that the model has not learned
+        (the learner was down, or a task event was lost); the models each step made."""
+        if run != self._run:
+            self._run, self._tasks_seen = run, 0
+        events = tasks(self._tasks_seen)
+        self._tasks_seen += len(events)
+        learned: list[SpatialModel] = []
+        for event in events:
+            key = f"{event.run}:{event.task}"
+            missed = event.kind == "reached" and key not in self.keeper.model.learned
+            if missed and self.learn_event(event, fetch):
+                log.info("learned target %d of run %s from the controller's log",
+                         event.task + 1, run)  # fmt: skip
+                learned.append(self.keeper.model)
+        return learned
+
+    # ----------------------------------------------------------------- serving
+
+    def model(self, request: Request) -> Reply:
+        """The current model; with `min_revision=N`, wait (at most `timeout` s, capped at
+        MAX_WAIT) for it."""
+        p = request.parameters
+        wanted = _whole(p.get("min_revision", "0"), "min_revision")
+        timeout = _seconds(p.get("timeout", "5"))
+        with self.changed:
+            now = self.keeper.model.revision
+            if wanted > now + MAX_AHEAD:
+                raise RecordError("revision_out_of_reach",
+                                  f"min_revision: {wanted} is far beyond the model's revision "
+                                  f"{now}; it would not come", "min_revision")  # fmt: skip
+            ok = self.changed.wait_for(lambda: self.keeper.model.revision >= wanted, timeout)
+            model = self.keeper.model
+        if not ok:
+            raise RecordError("revision_not_reached",
+                              f"min_revision: {wanted} not reached in {timeout:g} s; the model "
+                              f"is at revision {model.revision}", "min_revision")  # fmt: skip
+        if p.get("format") == "json":
+            return encode_like(Request(request.key, {"format": "json"}, None, ""), model)
+        return Reply(msgspec.msgpack.encode(model), MSGPACK)
+
+
+def _whole(text: str, field: str) -> int:
+    if not text.strip().isdigit() or len(text.strip()) > 12:
+        raise RecordError("bad_parameter", f"{field}: {text[:40]!r} is not a revision (a whole "
+                          "number, 0 or more)", field)  # fmt: skip
+    return int(text)
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value < 0:
+        raise RecordError("bad_parameter", f"timeout: {text[:40]!r} is not a number of seconds "
+                          f"(0 to {MAX_WAIT:g})", "timeout")  # fmt: skip
+    return min(value, MAX_WAIT)
