@@ -83,7 +83,8 @@ def make_plan(options: StackOptions, run: str, run_folder: Path) -> Plan:
     every = {
         "sim": ["sim", *common, *world, *pace],
         "spatial_model": ["spatial-model", *common, "--run-dir", str(run_folder / "model")],
-        "why": ["why", *common, "--profile", options.why_profile],
+        "why": ["why", *common, "--profile", options.why_profile, "--run-dir",
+                str(run_folder / "why")],
         "controller": ["controller", *common, "--targets", options.targets, "--seed",
                        str(options.seed), "--run-dir", str(run_folder / "controller"),
                        "--run", run, "--linger", "--profile", options.profile,

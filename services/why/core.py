@@ -99,8 +99,11 @@ class WhyCore:
             record = ask.record
         else:
             held = self.held(ask.decision)
+            if held.record is None:  # only the store has it: its record is in the log
+                stored = held.explained
+                held = self._from_log(NotHeld(held.run, held.ident))
             record = held.decision
-            stored = held.explained
+            stored = stored or held.explained
         if ask.question in PLAN_QUESTIONS:  # not among the answers made on arrival
             explained, answers = answer(record, profile, ask.question, None)
             return explanation_of(record, ask.question, profile.name, explained.tier, answers,

@@ -1,6 +1,7 @@
-"""The decisions the Why service holds: a bounded window of the current run's newest decisions,
-each explained once on arrival (all questions, the service's profile) and kept as bytes ready
-to send; older ones are served from the controller's log (docs/architecture.md), so memory
+"""The decisions the Why service holds: every decision of the current run is explained once on
+arrival (all questions, the service's profile) and kept as the bytes it sends, in memory for
+a bounded window of the newest and in the service's own store on disk for all of them; the
+records of older ones are asked of the controller's log when a question needs them. Memory
 stays flat however long the robot travels."""
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ import heapq
 import threading
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import msgspec
 
@@ -17,6 +19,7 @@ from common.validation import RecordError
 from services.why.answers import Explained, explain
 from services.why.explainer import explanation_of
 from services.why.profile import DEFAULT_PROFILE, load_profile
+from services.why.store import ExplanationStore
 
 #: Decisions held in memory by default (the newest of the current run).
 WINDOW = 5_000
@@ -38,14 +41,18 @@ def full_explanation(
 
 @dataclass(frozen=True)
 class Held:
-    """One decision as the index keeps it: the record (scan left out) and its explanation,
-    both encoded, the explanation as the JSON reply to `question=all`."""
+    """One decision as the index keeps it: the record (scan left out; None when only the store
+    still has the decision) and its explanation, both encoded, the explanation as the JSON
+    reply to `question=all`."""
 
-    record: bytes
+    record: bytes | None
     explanation: bytes | None
+    run: str = ""
+    ident: int = 0
 
     @property
     def decision(self) -> DecisionRecord:
+        assert self.record is not None, "only the explanation is held"
         return _record_decoder.decode(self.record)
 
     @property
@@ -79,6 +86,9 @@ class DecisionIndex:
     #: The highest id of the run heard of (the run's decisions are 1..latest).
     latest: int = 0
     lock: threading.Lock = field(default_factory=threading.Lock)
+    #: Where each run's explanations are stored (None: in memory only, the window).
+    folder: Path | None = None
+    store: ExplanationStore | None = None
 
     def explain(self, record: DecisionRecord) -> tuple[Held, Explanation | None]:
         """Explain a record (without its scan) the way the index keeps it."""
@@ -92,7 +102,7 @@ class DecisionIndex:
         except RecordError:
             result = None  # an unexplainable record is still kept; asking names the field
         body = None if result is None else _json.encode(result)
-        return Held(_record_encoder.encode(slim), body), result
+        return Held(_record_encoder.encode(slim), body, record.run, record.decision), result
 
     def add(self, record: DecisionRecord, live: bool = True) -> Explanation | None:
         """Keep and explain a record; None if it was held already (or is of another run than
@@ -104,18 +114,29 @@ class DecisionIndex:
                 self.run, self.latest = record.run, 0
                 self.held.clear()
                 self._ids.clear()
-            if record.decision in self.held:
+                self._open_store(record.run)
+            if record.decision in self.held or (self.store and record.decision in self.store):
                 return None
         held, result = self.explain(record)
         with self.lock:
             if record.run != self.run or record.decision in self.held:
                 return None  # the run changed meanwhile, or the other worker got there first
             self.held[record.decision] = held
+            if self.store is not None and held.explanation is not None:
+                self.store.add(record.decision, held.explanation)
             heapq.heappush(self._ids, record.decision)
             self.latest = max(self.latest, record.decision)
             while len(self.held) > self.capacity:
                 del self.held[heapq.heappop(self._ids)]
         return result
+
+    def _open_store(self, run: str) -> None:
+        if self.store is not None:
+            self.store.close()
+            self.store = None
+        if self.folder is not None:
+            self.store = ExplanationStore(self.folder, run)
+            self.latest = max(self.store.held(), default=0)
 
     def find(self, decision: int | str | None) -> Held:
         """A decision of the current run by id, or `latest`; NotHeld when it is older than the
@@ -131,9 +152,12 @@ class DecisionIndex:
                                   "'latest'", "decision")  # fmt: skip
             ident = int(decision)
             found = self.held.get(ident)
-            run, latest = self.run, self.latest
+            run, latest, store = self.run, self.latest, self.store
         if found is not None:
             return found
+        stored = store.get(ident) if store is not None else None
+        if stored is not None:
+            return Held(None, stored, run or "", ident)
         if 1 <= ident <= latest:
             raise NotHeld(run, ident)
         raise RecordError(
@@ -143,12 +167,21 @@ class DecisionIndex:
         )
 
     def missing(self, run: str, first: int, last: int) -> list[int]:
-        """Ids first..last of `run` not held (only those the window can still take)."""
+        """Ids first..last of `run` not explained yet (with a store: all of them; without,
+        only those the window can still take)."""
         with self.lock:
             if run != self.run:
                 return []
-            lowest = max(first, last - self.capacity + 1, 1)
-            return [i for i in range(lowest, last + 1) if i not in self.held]
+            store = self.store
+            lowest = max(first, 1) if store is not None else max(first, last - self.capacity + 1, 1)
+            return [i for i in range(lowest, last + 1)
+                    if i not in self.held and (store is None or i not in store)]  # fmt: skip
+
+    def close(self) -> None:
+        with self.lock:
+            if self.store is not None:
+                self.store.close()
+                self.store = None
 
     def __len__(self) -> int:
         return len(self.held)

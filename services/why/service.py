@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import logging
 from collections.abc import Callable
+from pathlib import Path
 
 import msgspec
 
@@ -25,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_zenoh_arguments(parser, service=True)
     parser.add_argument("--profile", default="paper", choices=PROFILES,
                         help="the profile of the published explanations")  # fmt: skip
+    parser.add_argument("--run-dir", default="runs/why",
+                        help="where the explanations of each run are kept")  # fmt: skip
     parser.add_argument(
         "--window", type=int, default=WINDOW, metavar="N",
         help="decisions held in memory; older ones are served from the controller's log",
@@ -70,8 +73,12 @@ def main(args: argparse.Namespace) -> int:
     configure_logging("why")
     try:
         with Shell("why", ZenohOptions.from_args(args)) as shell:
-            serve(shell, DecisionIndex(profile=args.profile, capacity=args.window),
-                  args.catch_up_wait)  # fmt: skip
+            index = DecisionIndex(profile=args.profile, capacity=args.window,
+                                  folder=Path(args.run_dir))  # fmt: skip
+            try:
+                serve(shell, index, args.catch_up_wait)
+            finally:
+                index.close()
     except NoRouter as e:
         log.error("%s", no_router_message(str(e)))
         return NO_ROUTER
