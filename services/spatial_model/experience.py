@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -43,7 +44,9 @@ class States:
 
 
 def states_of(
-    poses: list[tuple[float, float, float]], scans: list[list[float]], laser: LaserGeometry
+    poses: list[tuple[float, float, float]],
+    scans: Sequence[Sequence[float]] | Sequence[FloatArray],
+    laser: LaserGeometry,
 ) -> States:
     return States(np.asarray(poses, dtype=np.float64).reshape(-1, 3),
                   np.asarray(scans, dtype=np.float64).reshape(len(poses), -1), laser)  # fmt: skip

@@ -3,13 +3,24 @@ learner can learn when the task's target is reached."""
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
 
 from common.records import DecisionRecord, LaserGeometry, TaskEvent
 from services.spatial_model.experience import States, states_of
 
+log = logging.getLogger("whynav.spatial_model")
+
 #: How many handed-over tasks are remembered (to drop their late records).
 FINISHED_KEPT = 10_000
+#: Tasks whose states are being collected at once, at most (a flood of records of made-up
+#: tasks lets the oldest go, with a warning).
+TASKS_KEPT = 8
+#: States kept of one task, at most (a task beyond it keeps its newest).
+STATES_KEPT = 20_000
 
 
 @dataclass
@@ -20,7 +31,7 @@ class TaskRecorder:
     poses: dict[tuple[str, int], dict[int, tuple[float, float, float]]] = field(
         default_factory=dict
     )
-    scans: dict[tuple[str, int], dict[int, list[float]]] = field(default_factory=dict)
+    scans: dict[tuple[str, int], dict[int, npt.NDArray[np.float64]]] = field(default_factory=dict)
     #: (run, task) -> the geometry of its scans
     lasers: dict[tuple[str, int], LaserGeometry] = field(default_factory=dict)
     #: Tasks already handed over, newest last (bounded): a late record of one is dropped
@@ -35,9 +46,23 @@ class TaskRecorder:
         key = (record.run, record.task)
         if key in self.finished:
             return
-        self.poses.setdefault(key, {})[record.decision] = record.pose
-        self.scans.setdefault(key, {})[record.decision] = record.scan
+        if key not in self.poses and len(self.poses) >= TASKS_KEPT:
+            oldest = next(iter(self.poses))
+            log.warning("too many tasks under way at once; forgetting the states of %s", oldest)
+            self._forget(oldest)
+        poses = self.poses.setdefault(key, {})
+        scans = self.scans.setdefault(key, {})
+        poses[record.decision] = record.pose
+        scans[record.decision] = np.asarray(record.scan, dtype=np.float64)
         self.lasers.setdefault(key, record.laser)
+        if len(poses) > STATES_KEPT:
+            first = min(poses)
+            del poses[first], scans[first]
+
+    def _forget(self, key: tuple[str, int]) -> None:
+        self.poses.pop(key, None)
+        self.scans.pop(key, None)
+        self.lasers.pop(key, None)
 
     def missing(self, event: TaskEvent) -> list[int]:
         """Decision ids of the event's task that were never seen (to fetch them)."""
@@ -61,7 +86,7 @@ class TaskRecorder:
         ranges = [scans[i] for i in order]
         if event.pose is not None and event.scan:
             path.append(event.pose)
-            ranges.append(event.scan)
+            ranges.append(np.asarray(event.scan, dtype=np.float64))
         if not path:
             return None
         return states_of(path, ranges, laser)

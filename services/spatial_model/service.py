@@ -25,7 +25,7 @@ log = logging.getLogger("whynav.spatial_model")
 CATCH_UP_WAIT = 10.0
 #: Messages waiting for the learner at most (a flood is dropped, and missed decisions of a
 #: reached target are fetched from the controller again).
-INBOX_CAPACITY = 20_000
+INBOX_CAPACITY = 5_000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -40,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 #: Decisions waiting to be explained at most (beyond it they are dropped and fetched again
 #: from the controller's log as a gap).
-INBOX_CAPACITY = 50_000
+INBOX_CAPACITY = 5_000
 #: Gaps waiting to be filled at most.
 GAPS_CAPACITY = 1_000
 

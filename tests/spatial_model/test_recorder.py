@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import msgspec
 
-from services.spatial_model.recorder import TaskRecorder
+from services.spatial_model.recorder import TASKS_KEPT, TaskRecorder
 from tests.spatial_model.scenes import WALK, reached, walk_records
 
 
@@ -68,3 +68,12 @@ def test_a_late_record_of_a_finished_task_is_dropped() -> None:
     recorder.finish(reached(records))
     recorder.add(records[-1])  # it arrives after the task's end
     assert not recorder.poses and not recorder.scans
+
+
+def test_a_flood_of_made_up_tasks_keeps_the_buffers_bounded() -> None:
+    recorder = TaskRecorder()
+    record = walk_records()[0]
+    for task in range(50):
+        recorder.add(msgspec.structs.replace(record, task=task, run=f"forged-{task}"))
+    assert len(recorder.poses) == TASKS_KEPT and len(recorder.scans) == TASKS_KEPT
+    assert ("forged-49", 49) in recorder.poses and ("forged-0", 0) not in recorder.poses
