@@ -26,6 +26,7 @@ from services.ops.stack import (
     RUNS,
     SERVICES,
     Folder,
+    Plan,
     StackOptions,
     deployment_folder,
     free_port,
@@ -330,12 +331,57 @@ def _down_flags(options: StackOptions) -> str:
     return f"--port {options.port}"
 
 
+def add_beside(options: StackOptions, path: Path, timeout: float = READY_TIMEOUT) -> list[str]:
+    """Start `options.only` in a running deployment, beside what runs; the names started.
+    StackError if one of them runs already or the deployment does not."""
+    folder = Folder(path)
+    state = folder.load()
+    supervisor = folder.pids().get("supervisor")
+    if supervisor is None or not is_ours(supervisor):
+        raise StackError(f"no deployment runs from {path}; start one with deploy/up.sh", FAILED)
+    services = state.get("services", {})
+    wanted = list(options.only or ())
+    running = [n for n in wanted if is_ours(int(services.get(n, {}).get("pid") or 0))]
+    if running:
+        verb = "runs" if len(running) == 1 else "run"
+        raise StackError(f"{', '.join(running)} already {verb} in {path}; stop the deployment "
+                         f"with deploy/down.sh {_down_flags(options)} first", IN_USE)  # fmt: skip
+    plan = msgspec.json.decode(folder.plan_file.read_bytes(), type=Plan)
+    run = str(state.get("run"))
+    same = StackOptions(**{**options.__dict__, "router": plan.endpoint})
+    extra = make_plan(same, run, Path(plan.run_folder))
+    for name in wanted:
+        plan.commands[name] = extra.commands[name]
+    folder.plan_file.write_bytes(msgspec.json.encode(plan))
+    os.kill(supervisor, signal.SIGHUP)
+    end = time.monotonic() + timeout
+    while True:
+        services = folder.load().get("services", {})
+        states = {n: services.get(n, {}) for n in wanted}
+        if all(s.get("state") == "running" and is_ours(int(s.get("pid") or 0))
+               for s in states.values()):  # fmt: skip
+            return wanted
+        if time.monotonic() > end or not is_ours(supervisor):
+            raise StackError(f"{', '.join(wanted)} did not come up (logs in "
+                             f"{plan.run_folder}/logs)", TIMEOUT)  # fmt: skip
+        time.sleep(0.1)  # polling the supervisor's state file
+
+
 def main_up(args: argparse.Namespace) -> int:
     options = options_from(args)
     interrupt_on_sigterm()
     stack: Stack | None = None
+    path = deployment_folder(options)
+    if options.only and _supervised(path):
+        try:
+            started = add_beside(options, path)
+        except StackError as e:
+            print(f"whynav up: {e}", file=sys.stderr)
+            return e.code
+        print(f"whynav up: started {', '.join(started)} beside the others in {path}")
+        return OK
     try:
-        stack = start(options, deployment_folder(options))
+        stack = start(options, path)
         options = stack.options
         verb = "carrying on run" if stack.resumed else "new run"
         print(f"whynav up: {verb} {stack.run} in {stack.run_folder}", flush=True)
@@ -356,6 +402,13 @@ def main_up(args: argparse.Namespace) -> int:
     print("ask from another terminal:\n" + how_to_ask(options.endpoint, options.robot))
     print(f"status: deploy/status.sh    stop: deploy/down.sh {_down_flags(options)}")
     return OK
+
+
+def _supervised(path: Path) -> bool:
+    folder = Folder(path)
+    folder.load()
+    supervisor = folder.pids().get("supervisor")
+    return supervisor is not None and is_ours(supervisor)
 
 
 def add_down_arguments(parser: argparse.ArgumentParser) -> None:

@@ -70,6 +70,7 @@ class Supervisor:
     plan: Plan
     stop: threading.Event = field(default_factory=threading.Event)
     gate: threading.Event = field(default_factory=threading.Event)
+    reload: threading.Event = field(default_factory=threading.Event)
     children: dict[str, Child] = field(default_factory=dict)
     exits: queue.Queue[tuple[str, subprocess.Popen[bytes]]] = field(default_factory=queue.Queue)
     session: zenoh.Session | None = None
@@ -171,9 +172,32 @@ class Supervisor:
 
     # ----------------------------------------------------------------- running
 
+    def add_planned(self) -> None:
+        """Start the services the plan has gained since (`up --only NAME` beside the others)."""
+        try:
+            plan = msgspec.json.decode(self.folder.plan_file.read_bytes(), type=Plan)
+        except (OSError, msgspec.DecodeError, msgspec.ValidationError) as e:
+            log.warning("cannot read the plan again: %s", e)
+            return
+        for name, args in plan.commands.items():
+            child = self.children.get(name)
+            if child is not None and child.process is not None and child.process.poll() is None:
+                continue
+            self.plan.commands[name] = args
+            child = self.children[name] = Child(name, args)
+            log.info("starting %s (asked for by up --only)", name)
+            self.launch(child)
+            try:
+                self.wait_ready(child)
+            except StartFailed as e:
+                log.warning("%s", str(e).splitlines()[0])
+
     def monitor(self) -> None:
-        """Restart whatever dies, until told to stop."""
+        """Restart whatever dies, and start what the plan gains, until told to stop."""
         while not self.stop.is_set():
+            if self.reload.is_set():
+                self.reload.clear()
+                self.add_planned()
             try:
                 name, process = self.exits.get(timeout=0.25)
             except queue.Empty:
@@ -260,8 +284,12 @@ def main(args: argparse.Namespace) -> int:
     def on_signal(signum: int, frame: FrameType | None) -> None:
         supervisor.stop.set()
 
+    def on_reload(signum: int, frame: FrameType | None) -> None:
+        supervisor.reload.set()
+
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGHUP, on_reload)
     if args.owned:
         threading.Thread(target=_read_owner, args=(supervisor,), daemon=True).start()
     status = OK

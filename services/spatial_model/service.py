@@ -23,6 +23,8 @@ from services.spatial_model.params import load_params
 log = logging.getLogger("whynav.spatial_model")
 #: At start, how long to wait for the controller to catch up on what it did meanwhile (s).
 CATCH_UP_WAIT = 10.0
+#: After this long without a message, the controller's task events are checked anyway (s).
+IDLE_CHECK = 5.0
 #: Messages waiting for the learner at most (a flood is dropped, and missed decisions of a
 #: reached target are fetched from the controller again).
 INBOX_CAPACITY = 5_000
@@ -85,7 +87,12 @@ def serve(shell: Shell, core: SpatialModelCore) -> None:
     def learn() -> None:
         if shell.wait_for("controller", CATCH_UP_WAIT, what="the controller"):
             catch_up()
-        while (item := inbox.take(shell.stop)) is not None:
+        while not shell.stop.is_set():
+            item = inbox.get(IDLE_CHECK)
+            if item is None:  # quiet for a while: a reached target may have gone unheard
+                if shell.alive("controller"):
+                    catch_up()
+                continue
             kind, payload = item
             if kind == "decision":
                 core.on_decision(payload)

@@ -130,6 +130,15 @@ class DecisionIndex:
                 del self.held[heapq.heappop(self._ids)]
         return result
 
+    def adopt(self, run: str) -> None:
+        """The controller says `run` is its current one: make it the index's run."""
+        with self.lock:
+            if run != self.run:
+                self.run, self.latest = run, 0
+                self.held.clear()
+                self._ids.clear()
+                self._open_store(run)
+
     def _open_store(self, run: str) -> None:
         if self.store is not None:
             self.store.close()

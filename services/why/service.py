@@ -43,6 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 INBOX_CAPACITY = 5_000
 #: Gaps waiting to be filled at most.
 GAPS_CAPACITY = 1_000
+#: After this long without a gap to fill, the controller's log is checked anyway (s).
+IDLE_CHECK = 5.0
 
 
 def catch_up(
@@ -119,12 +121,23 @@ def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
                 gaps.offer((record.run, previous + 1, record.decision - 1))
             last[record.run] = max(previous, record.decision)
 
+    def ask_the_log() -> None:
+        """Everything the controller's log has that is not explained yet (what was published
+        while this service, or the router, was away and nothing newer has shown the gap)."""
+        info = controller.run()
+        if info is not None and info.decisions:
+            index.adopt(info.run)
+            gaps.offer((info.run, 1, info.decisions))
+
     def fill_gaps() -> None:
         if shell.wait_for("controller", catch_up_wait, what="the controller"):
-            latest = controller.latest()
-            if latest is not None:
-                gaps.offer((latest.run, 1, latest.decision))
-        while (gap := gaps.take(shell.stop)) is not None:
+            ask_the_log()
+        while not shell.stop.is_set():
+            gap = gaps.get(IDLE_CHECK)
+            if gap is None:  # quiet for a while: make sure nothing was missed
+                if shell.alive("controller"):
+                    ask_the_log()
+                continue
             run, first, last = gap
             filled = catch_up(index, controller, run, first, last, publish)
             if filled:
