@@ -3,7 +3,7 @@
 All eleven Advisors on realistic scans: poses along a real run on hunter-10 (so the
 Explorer's memory grows as in a run), with a spatial model first learned from the first
 40 targets of paper230 (so that its cost is measured at size). Goal: median <= 2 ms.
-Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/controller.py`.
+Prints median and p99 and writes JSON. Run: `.venv/bin/python -m bench.controller`.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 A tier-3 decision with the paper's 11 Advisors commenting on 9 candidates (eight turns
 and the pause), strengths rescaled per Advisor to [0, 10] as the controller does; the same
 decision following a plan (five planners, eight waypoints) for the plan and route questions.
-Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/explain.py`.
+Prints median and p99 and writes JSON. Run: `.venv/bin/python -m bench.explain`.
 """
 
 from __future__ import annotations

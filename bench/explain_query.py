@@ -1,7 +1,7 @@
 """Benchmark: the `why/explain?question=all` round trip through the router, from a separate
 process (this one) to the Why service process; and the whole pipeline's decisions per
 second on the default world. Goal: median <= 1 ms, p99 <= 5 ms. Prints and writes JSON.
-Run: `.venv/bin/python bench/explain_query.py`."""
+Run: `.venv/bin/python -m bench.explain_query`."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Measurement: learning helps. The whole system as processes (router, sim, spatial model,
 controller) runs a world's target tour, then a new controller run goes round it again
 from the start with the model the first one taught; prints decisions per target on each
-pass and writes JSON. Run: `.venv/bin/python bench/learning.py [--world FILE]`."""
+pass and writes JSON. Run: `.venv/bin/python -m bench.learning [--world FILE]`."""
 
 from __future__ import annotations
 

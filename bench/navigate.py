@@ -1,7 +1,7 @@
 """Benchmark: controller and simulator in one process (no Zenoh) over a world's targets.
 
 Prints targets reached and decisions per target, per controller profile, and writes
-JSON. Run: `.venv/bin/python bench/navigate.py --world office --profiles paper spec`.
+JSON. Run: `.venv/bin/python -m bench.navigate --world office --profiles paper spec`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 move with its scan, for each way of casting the laser that was considered.
 
 Goal: scan median <= 2 ms, move-and-scan median <= 4 ms. Prints median and p99 and
-writes JSON. Run: `.venv/bin/python bench/sim.py [--world FILE]`.
+writes JSON. Run: `.venv/bin/python -m bench.sim [--world FILE]`.
 """
 
 from __future__ import annotations

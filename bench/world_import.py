@@ -3,7 +3,7 @@ eight files): the folder read, the import core (walls, loops, start, free space,
 rules, paper230), and the whole command as a user runs it.
 
 Goal: the command finishes in a few seconds. Prints median and p99 and writes JSON.
-Run: `.venv/bin/python bench/world_import.py [--folder DIR] [--runs N]`.
+Run: `.venv/bin/python -m bench.world_import [--folder DIR] [--runs N]`.
 """
 
 from __future__ import annotations
