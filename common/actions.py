@@ -50,9 +50,10 @@ def parse_action(name: str) -> Action:
     if name == PAUSE:
         return Action("pause")
     kind, sep, index = name.partition(":")
-    if not sep or kind not in ("forward", "left", "right") or not index.isdigit():
+    if not sep or kind not in ("forward", "left", "right") or not index.isdigit() or len(index) > 4:
         raise ActionNameError(
-            f"{name!r} is not an action name; expected 'pause', 'forward:K', 'left:K' or 'right:K'"
+            f"{name[:40]!r} is not an action name; expected 'pause', 'forward:K', 'left:K' or "
+            "'right:K'"
         )
     return Action(kind, int(index))  # type: ignore[arg-type]
 
@@ -114,7 +115,7 @@ class ActionTable:
         action = parse_action(name)
         if name not in self:
             raise ActionNameError(
-                f"{name!r} is not an action of the {self.profile} profile "
+                f"{name[:40]!r} is not an action of the {self.profile} profile "
                 f"(forward:1..{len(self.forward)}, left/right:1..{len(self.turn)}, pause)"
             )
         return action

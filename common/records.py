@@ -246,7 +246,7 @@ class ExplainRequest(Request, tag="explain_request"):
         if self.target is not None:
             check_point("target", *self.target)
         if isinstance(self.decision, str) and self.decision != "latest":
-            if not self.decision.strip().isdigit():
+            if not self.decision.strip().isdigit() or len(self.decision.strip()) > 13:
                 raise ValueError(f"decision: an id or 'latest', not {self.decision[:40]!r}")
             self.decision = int(self.decision)
 

@@ -59,8 +59,15 @@ def parse_parameters(text: str) -> dict[str, str]:
 _encoder = msgspec.json.Encoder()
 
 
+#: An error message is cut to this many characters: it never echoes a whole request back.
+MAX_MESSAGE = 400
+
+
 def error_payload(error: RecordError) -> bytes:
-    return _encoder.encode(error.reply())
+    reply = error.reply()
+    if len(reply.message) > MAX_MESSAGE:
+        reply.message = reply.message[: MAX_MESSAGE - 3] + "..."
+    return _encoder.encode(reply)
 
 
 #: How deep a JSON or MessagePack document may nest (the records nest a few levels).

@@ -16,6 +16,8 @@ import msgspec
 from common.actions import PAUSE, ActionNameError, ActionTable
 from common.records import VETOERS, DecisionRecord, ErrorReply, Plan, Waypoint, normalize_tier
 
+#: Decision ids beyond this are no ids (0 is a hypothetical decision's).
+MAX_DECISION_ID = 10**12
 _json_decoder = msgspec.json.Decoder(DecisionRecord)
 _msgpack_decoder = msgspec.msgpack.Decoder(DecisionRecord)
 
@@ -149,6 +151,9 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     action, an unknown vetoer, and a tier-3 record without comments (unless tier 1 left
     only the pause).
     """
+    if not 0 <= record.decision <= MAX_DECISION_ID:
+        raise RecordError("bad_decision", f"decision: {record.decision!r} is not a decision id "
+                          f"(0 to {MAX_DECISION_ID})", "decision")  # fmt: skip
     tier = normalize_tier(record.tier)
     if tier is None:
         raise RecordError(

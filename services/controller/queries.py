@@ -119,7 +119,7 @@ class ControllerQueries:
                 raise RecordError("no_decisions", f"{field}: no decision has been made yet", field)
             return self.log.last_decision
         shown = text[:40]
-        if not text.strip().isdigit() or not 1 <= int(text) <= MAX_ID:
+        if len(text) > 13 or not text.isdigit() or not 1 <= int(text) <= MAX_ID:
             raise RecordError("bad_id", f"{field}: {shown!r} is not a decision id (1 or more, or "
                               "latest)", field)  # fmt: skip
         return int(text)
@@ -129,7 +129,7 @@ class ControllerQueries:
     def tasks(self, request: Request) -> Reply:
         """`?from=K`: the run's task events from the K-th (0-based) on, a page at a time."""
         text = request.parameters.get("from", "0")
-        if not text.isdigit() or int(text) > MAX_ID:
+        if len(text) > 13 or not text.isdigit() or int(text) > MAX_ID:
             raise RecordError("bad_parameter", f"from: {text[:40]!r} is not an index (0 or more)",
                               "from")  # fmt: skip
         start = int(text)

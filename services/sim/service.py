@@ -18,7 +18,7 @@ import msgspec
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, parse_action
 from common.exit_codes import NO_ROUTER, OK, USAGE
-from common.records import Pose, ResetRequest, SensorState
+from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
 from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError
@@ -79,9 +79,13 @@ def _float_parameter(request: Request, name: str) -> float | None:
     if text is None:
         return None
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
-        raise RecordError("bad_parameter", f"{name}: {text!r} is not a number", name) from None
+        value = math.nan
+    if not math.isfinite(value) or abs(value) > COORDINATE_LIMIT:
+        raise RecordError("bad_parameter", f"{name}: {text[:40]!r} is not a finite number",
+                          name)  # fmt: skip
+    return value
 
 
 def parse_act(request: Request) -> ActionRecord:
