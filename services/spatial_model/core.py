@@ -53,6 +53,14 @@ class SpatialModelCore:
             return
         self.keeper.observe_record(record)
 
+    def heard_event(self, payload: bytes) -> TaskEvent | None:
+        """A task event as published, decoded (None if it is not one)."""
+        try:
+            return self._events.decode(payload)
+        except (msgspec.DecodeError, msgspec.ValidationError) as e:
+            log.warning("ignored a bad task message: %s", str(e)[:200])
+            return None
+
     def on_event(self, payload: bytes, fetch: Fetch | None = None) -> bool:
         """A task event as published; True if the model changed."""
         try:
@@ -68,7 +76,8 @@ class SpatialModelCore:
             missing = self.keeper.recorder.missing(event)
             if missing:
                 for record in fetch(missing[0], missing[-1]):
-                    self.keeper.observe_record(record)
+                    if record.decision in missing:
+                        self.keeper.recorder.add(record, authoritative=True)
                 if self.keeper.recorder.missing(event):
                     log.warning("could not fetch every missed decision of target %d from the "
                                 "controller", event.task + 1)  # fmt: skip

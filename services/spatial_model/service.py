@@ -96,9 +96,14 @@ def serve(shell: Shell, core: SpatialModelCore) -> None:
             kind, payload = item
             if kind == "decision":
                 core.on_decision(payload)
-            elif core.on_event(payload, controller.fetch):
-                publish(core.keeper.model)
-                catch_up()  # anything reached before this one that was never heard
+            elif (event := core.heard_event(payload)) is not None and event.kind != "started":
+                # What is learned comes from the controller's log of task events, so a
+                # forged event teaches nothing; with no controller left to ask (a mission
+                # that ended without --linger) the event heard is all there is.
+                if shell.alive("controller"):
+                    catch_up()
+                elif core.learn_event(event, None):
+                    publish(core.keeper.model)
 
     shell.worker(learn, "spatial_model-learner")
     shell.serve(keys.spatial_model, core.model, workers=4)

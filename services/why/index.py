@@ -6,11 +6,13 @@ stays flat however long the robot travels."""
 
 from __future__ import annotations
 
+import hashlib
 import heapq
 import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import msgspec
 
@@ -49,6 +51,8 @@ class Held:
     explanation: bytes | None
     run: str = ""
     ident: int = 0
+    #: A fingerprint of the record, to tell a second record for the same id apart.
+    digest: int = 0
 
     @property
     def decision(self) -> DecisionRecord:
@@ -58,6 +62,27 @@ class Held:
     @property
     def explained(self) -> Explanation | None:
         return None if self.explanation is None else _explanation.decode(self.explanation)
+
+
+def fingerprint(data: bytes) -> int:
+    """8 bytes of a record's digest: enough to tell two records for one id apart."""
+    return int.from_bytes(hashlib.blake2b(data, digest_size=8).digest(), "little")
+
+
+#: A live record this far ahead of the next expected id is not waited for: the gap to it is
+#: fetched from the controller's log this much at a time.
+MAX_AHEAD = 5_000
+
+
+@dataclass(frozen=True)
+class Offer:
+    """What became of a live record: added; the same as one held; a conflict with one held;
+    a gap (ids first..last to fetch from the controller's log); or of another run."""
+
+    verdict: Literal["added", "same", "conflict", "gap", "other_run"]
+    explanation: Explanation | None = None
+    first: int = 0
+    last: int = 0
 
 
 class NotHeld(Exception):
@@ -102,42 +127,77 @@ class DecisionIndex:
         except RecordError:
             result = None  # an unexplainable record is still kept; asking names the field
         body = None if result is None else _json.encode(result)
-        return Held(_record_encoder.encode(slim), body, record.run, record.decision), result
+        encoded = _record_encoder.encode(slim)
+        return Held(encoded, body, record.run, record.decision, fingerprint(encoded)), result
+
+    def offer(self, record: DecisionRecord) -> Offer:
+        """A record as heard live, taken only if it is the current run's next decision: ids of
+        a run advance one by one. One ahead of that is not taken but shows a gap to fetch from
+        the controller's log (bounded); one already held with other content is a conflict the
+        log must settle; one of another run is the caller's to check against the controller."""
+        with self.lock:
+            if self.run is None or record.run != self.run:
+                return Offer("other_run")
+            ident, expected = record.decision, self.latest + 1
+            if ident > expected:
+                return Offer("gap", first=expected, last=min(ident, expected + MAX_AHEAD - 1))
+            if ident < expected:
+                known = self._digest_of(ident)
+                if known is None:
+                    return Offer("gap", first=ident, last=ident)
+                slim = msgspec.structs.replace(record, scan=None)
+                mine = fingerprint(_record_encoder.encode(slim))
+                return Offer("same" if mine == known else "conflict", first=ident, last=ident)
+        explanation = self._keep(record, replace=False)
+        return Offer("added", explanation)
 
     def add(self, record: DecisionRecord, live: bool = True) -> Explanation | None:
-        """Keep and explain a record; None if it was held already (or is of another run than
-        the current one and not live). A live record of a new run begins that run."""
+        """Keep and explain a record of the controller's log (the authority): a new one, or
+        one that replaces a record held under its id with other content. None if the same
+        record was held already, or it is of another run than the current one (`live`: a
+        record of a new run begins that run)."""
         with self.lock:
+            if record.run != self.run and (live or self.run is None):
+                self._begin(record.run)
             if record.run != self.run:
-                if not live and self.run is not None:
-                    return None
-                self.run, self.latest = record.run, 0
-                self.held.clear()
-                self._ids.clear()
-                self._open_store(record.run)
-            if record.decision in self.held or (self.store and record.decision in self.store):
                 return None
+        return self._keep(record, replace=True)
+
+    def _digest_of(self, ident: int) -> int | None:
+        held = self.held.get(ident)
+        if held is not None:
+            return held.digest
+        return self.store.digest(ident) if self.store is not None else None
+
+    def _keep(self, record: DecisionRecord, replace: bool) -> Explanation | None:
         held, result = self.explain(record)
         with self.lock:
-            if record.run != self.run or record.decision in self.held:
-                return None  # the run changed meanwhile, or the other worker got there first
+            if record.run != self.run:
+                return None  # the run changed meanwhile
+            known = self._digest_of(record.decision)
+            if known is not None and (known == held.digest or not replace):
+                return None  # held already (the other worker got there first)
+            if record.decision not in self.held:
+                heapq.heappush(self._ids, record.decision)
             self.held[record.decision] = held
             if self.store is not None and held.explanation is not None:
-                self.store.add(record.decision, held.explanation)
-            heapq.heappush(self._ids, record.decision)
+                self.store.add(record.decision, held.explanation, held.digest)
             self.latest = max(self.latest, record.decision)
             while len(self.held) > self.capacity:
                 del self.held[heapq.heappop(self._ids)]
         return result
 
+    def _begin(self, run: str) -> None:
+        self.run, self.latest = run, 0
+        self.held.clear()
+        self._ids.clear()
+        self._open_store(run)
+
     def adopt(self, run: str) -> None:
         """The controller says `run` is its current one: make it the index's run."""
         with self.lock:
             if run != self.run:
-                self.run, self.latest = run, 0
-                self.held.clear()
-                self._ids.clear()
-                self._open_store(run)
+                self._begin(run)
 
     def _open_store(self, run: str) -> None:
         if self.store is not None:

@@ -54,13 +54,15 @@ def catch_up(
     first: int,
     last: int,
     publish: Callable[[Explanation], None],
+    settle: bool = False,
 ) -> int:
-    """Fetch, explain and publish the decisions first..last of `run` that the index lacks
-    (as many as its window holds: the newest)."""
-    missing = index.missing(run, first, last)
+    """Fetch, explain and publish the decisions first..last of `run` that the index lacks;
+    with `settle`, every one of them, so that the controller's log replaces any record held
+    under the same id with other content (a forged or broken one)."""
+    wanted = list(range(first, last + 1)) if settle else index.missing(run, first, last)
     added = 0
-    for start in range(0, len(missing), FETCH_CHUNK):
-        chunk = missing[start : start + FETCH_CHUNK]
+    for start in range(0, len(wanted), FETCH_CHUNK):
+        chunk = wanted[start : start + FETCH_CHUNK]
         for record in controller.fetch(chunk[0], chunk[-1]):
             if record.run != run:
                 continue
@@ -100,26 +102,49 @@ def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
     encoder = msgspec.msgpack.Encoder()
     decoder = msgspec.msgpack.Decoder(DecisionRecord)
     inbox: Inbox[tuple[str, bytes]] = Inbox("why", INBOX_CAPACITY)
-    gaps: Inbox[tuple[str, int, int]] = Inbox("why-gaps", GAPS_CAPACITY)
+    gaps: Inbox[tuple[str, int, int, bool]] = Inbox("why-gaps", GAPS_CAPACITY)
 
     def publish(explanation: Explanation) -> None:
         publisher.put(encoder.encode(explanation))
 
+    checked: dict[str, bool] = {}  # run -> whether the controller said it is its own
+
+    def current_run(run: str) -> bool:
+        """Whether the controller (its liveliness and `controller/run`) says `run` is its
+        current run; remembered, so a flood of forged runs costs one question each."""
+        if run not in checked:
+            info = controller.run() if shell.alive("controller") else None
+            checked[run] = info is not None and info.run == run
+            while len(checked) > 1000:
+                del checked[next(iter(checked))]
+        return checked[run]
+
     def explain_live() -> None:
-        last: dict[str, int] = {}
+        requested = 0  # gaps are asked for once up to this id
         while (item := inbox.take(shell.stop)) is not None:
             try:
                 record = decoder.decode(item[1])
             except (msgspec.DecodeError, msgspec.ValidationError) as e:
                 log.warning("ignored a bad decision message: %s", str(e)[:200])
                 continue
-            explanation = index.add(record)
-            if explanation is not None:
-                publish(explanation)
-            previous = last.get(record.run, 0)
-            if record.decision > previous + 1:  # a gap, or history from before we started
-                gaps.offer((record.run, previous + 1, record.decision - 1))
-            last[record.run] = max(previous, record.decision)
+            offer = index.offer(record)
+            if offer.verdict == "other_run":
+                if not current_run(record.run):
+                    log.warning("refused decision %d of run %s: not the controller's current run",
+                                record.decision, record.run[:40])  # fmt: skip
+                    continue
+                index.adopt(record.run)
+                requested = 0
+                offer = index.offer(record)
+            if offer.explanation is not None:
+                publish(offer.explanation)
+            elif offer.verdict == "conflict":
+                log.warning("decision %d was heard twice with different content; the "
+                            "controller's log decides", record.decision)  # fmt: skip
+                gaps.offer((record.run, offer.first, offer.last, True))
+            elif offer.verdict == "gap" and offer.last > requested:
+                gaps.offer((record.run, max(offer.first, requested + 1), offer.last, False))
+                requested = offer.last
 
     def ask_the_log() -> None:
         """Everything the controller's log has that is not explained yet (what was published
@@ -127,7 +152,7 @@ def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
         info = controller.run()
         if info is not None and info.decisions:
             index.adopt(info.run)
-            gaps.offer((info.run, 1, info.decisions))
+            gaps.offer((info.run, 1, info.decisions, False))
 
     def fill_gaps() -> None:
         if shell.wait_for("controller", catch_up_wait, what="the controller"):
@@ -138,8 +163,8 @@ def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
                 if shell.alive("controller"):
                     ask_the_log()
                 continue
-            run, first, last = gap
-            filled = catch_up(index, controller, run, first, last, publish)
+            run, first, last, settle = gap
+            filled = catch_up(index, controller, run, first, last, publish, settle)
             if filled:
                 log.info("explained %d missed decisions (%d..%d) from the controller's log",
                          filled, first, last)  # fmt: skip

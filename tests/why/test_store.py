@@ -30,7 +30,7 @@ def test_a_record_cut_short_is_ignored_and_written_over(tmp_path: Path) -> None:
     store.add(1, b"one")
     store.close()
     with open(store.path, "ab") as f:  # a crash in the middle of the next record
-        f.write((2).to_bytes(8, "little") + (100).to_bytes(4, "little") + b"par")
+        f.write((2).to_bytes(8, "little") + bytes(8) + (100).to_bytes(4, "little") + b"par")
     again = ExplanationStore(tmp_path, "r")
     assert again.held() == [1]
     again.add(2, b"two")
