@@ -34,7 +34,7 @@ from common.service import (
     wait_for_liveliness,
 )
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import add_zenoh_arguments, session_config
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
 from services.controller.mission import Mission
@@ -291,7 +291,7 @@ def main(args: argparse.Namespace) -> int:
         profile = tuned(profile, decision_limit=args.decision_limit)
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
-    session = open_session(client_config(args.router))
+    session = open_session(session_config(args))
     workers: list[threading.Thread] = []
     try:
         sim = Sim(session, keys, args.sim_timeout)

@@ -22,6 +22,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "model": ("services.spatial_model.plot", "draw a learned spatial model"),
     "world": ("services.sim.world_cli", "generate or draw worlds"),
     "router": ("services.ops.router", "the Zenoh router the services join"),
+    "secure": (
+        "services.ops.secure",
+        "make the certificates, passwords and Zenoh configs of a secured deployment",
+    ),
     "up": ("services.ops.deploy:up", "start the router and the four services in the background"),
     "down": ("services.ops.deploy:down", "stop what `whynav up` started"),
     "status": ("services.ops.deploy:status", "say what `whynav up` started and what still runs"),

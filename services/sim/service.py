@@ -31,7 +31,7 @@ from common.service import (
     stop_event_on_signals,
 )
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import add_zenoh_arguments, router_of, session_config
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import (
     WorldError,
@@ -181,7 +181,7 @@ def main(args: argparse.Namespace) -> int:
     )  # fmt: skip
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
-    session = open_session(client_config(args.router))
+    session = open_session(session_config(args))
     workers: list[threading.Thread] = []
     try:
         publisher = session.declare_publisher(keys.sim_state)
@@ -202,7 +202,7 @@ def main(args: argparse.Namespace) -> int:
             workers.append(serve_queries(session.declare_queryable(key), handler, f"sim:{key}"))
         token = session.liveliness().declare_token(keys.alive("sim"))
         service.publish(service.sim.state)
-        log.info("serving %s on %s (world %s)", keys.prefix, args.router, world.name)
+        log.info("serving %s on %s (world %s)", keys.prefix, router_of(args), world.name)
         stop.wait()
         token.undeclare()
     finally:  # closing the session undeclares the queryables and ends their workers

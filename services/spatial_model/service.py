@@ -26,7 +26,7 @@ from common.service import (
     stop_event_on_signals,
 )
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import add_zenoh_arguments, session_config
 from services.controller.client import ControllerClient
 from services.spatial_model import store
 from services.spatial_model.keeper import ModelKeeper
@@ -125,7 +125,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     stop = stop_event_on_signals()
     inbox: queue.Queue[tuple[str, bytes] | None] = queue.Queue()
-    session = open_session(client_config(args.router))
+    session = open_session(session_config(args))
     workers: list[threading.Thread] = []
     try:
         publisher = record_publisher(session, keys.spatial_update)

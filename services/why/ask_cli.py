@@ -6,14 +6,17 @@ import argparse
 import json
 import queue
 import sys
+import time
 
 import msgspec
 
 from common.keys import Keys
 from common.records import Explanation
-from common.service import open_session, wait_for_liveliness
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.service import open_session
+from common.zenoh_conf import add_zenoh_arguments, router_of, session_config
 
+#: Seconds between questions while no Why service answers yet.
+ASK_AGAIN = 0.2
 QUESTIONS = {"why": "why", "why-not": "why_not", "confidence": "confidence",
              "what-if": "what_if", "all": "all"}  # fmt: skip
 
@@ -65,17 +68,14 @@ def _show(explanation: Explanation, as_json: bool) -> None:
 
 def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
-    session = open_session(client_config(args.router))
+    session = open_session(session_config(args))
     try:
-        if not wait_for_liveliness(session, keys.alive("why"), args.timeout):
-            print(f"whynav ask: no Why service at {keys.alive('why')} (router {args.router}); "
-                  "is deploy/up.sh running?", file=sys.stderr)  # fmt: skip
-            return 2
         if args.follow:
             inbox: queue.Queue[bytes] = queue.Queue()
             subscriber = session.declare_subscriber(
                 keys.why_explanation, lambda s: inbox.put(s.payload.to_bytes())
             )
+            print(f"whynav ask: following {keys.why_explanation} (Ctrl-C to stop)", file=sys.stderr)
             decoder = msgspec.msgpack.Decoder(Explanation)
             try:
                 while True:
@@ -84,15 +84,25 @@ def main(args: argparse.Namespace) -> int:
                 return 0
             finally:
                 subscriber.undeclare()
-        for reply in session.get(_selector(args, keys), timeout=args.timeout + 10):
-            if reply.ok is not None:
-                _show(msgspec.json.decode(reply.ok.payload.to_bytes(), type=Explanation), args.json)
-                return 0
-            if reply.err is not None:
-                error = json.loads(reply.err.payload.to_bytes())
-                print(f"whynav ask: {error.get('error')}: {error.get('message')}", file=sys.stderr)
-                return 1
-        print("whynav ask: no reply", file=sys.stderr)
-        return 1
+        # Ask until Why answers or the time is up; a role allowed only to ask (a companion)
+        # cannot see liveliness tokens, so the question itself is the presence check.
+        deadline = time.monotonic() + args.timeout
+        while True:
+            for reply in session.get(_selector(args, keys), timeout=args.timeout + 10):
+                if reply.ok is not None:
+                    payload = reply.ok.payload.to_bytes()
+                    _show(msgspec.json.decode(payload, type=Explanation), args.json)
+                    return 0
+                if reply.err is not None:
+                    error = json.loads(reply.err.payload.to_bytes())
+                    message = f"{error.get('error')}: {error.get('message')}"
+                    print(f"whynav ask: {message}", file=sys.stderr)
+                    return 1
+            if time.monotonic() >= deadline:
+                print(f"whynav ask: no Why service answered at {keys.why_explain} "
+                      f"(router {router_of(args)}); is deploy/up.sh running?",
+                      file=sys.stderr)  # fmt: skip
+                return 2
+            time.sleep(ASK_AGAIN)
     finally:
         session.close()

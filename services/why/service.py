@@ -28,7 +28,7 @@ from common.service import (
     wait_for_liveliness,
 )
 from common.validation import RecordError
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import add_zenoh_arguments, session_config
 from services.controller.client import ControllerClient
 from services.why.answers import explain
 from services.why.explainer import answer_text, answers_for, check_question, profile_named
@@ -166,7 +166,7 @@ def main(args: argparse.Namespace) -> int:
     stop = stop_event_on_signals()
     inbox: queue.Queue[bytes | None] = queue.Queue()
     index = DecisionIndex(profile=args.profile)
-    session = open_session(client_config(args.router))
+    session = open_session(session_config(args))
     workers: list[threading.Thread] = []
     try:
         controller = ControllerClient(session, keys)
