@@ -17,7 +17,7 @@ from common.keys import DEFAULT_ROBOT
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 #: Zenoh's errors end with the Rust source location they were raised at.
-_RUST_LOCATION = re.compile(r"\s+at /\S+\.rs:\d+\.?\s*$")
+_RUST_LOCATION = re.compile(r"\s+at /\S+\.rs:\d+\.?")
 
 
 class ZenohConfigError(ValueError):

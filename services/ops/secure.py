@@ -108,6 +108,13 @@ def _json5(header: str, settings: dict[str, Any]) -> bytes:
     return ("\n".join(lines) + "\n" + json.dumps(settings, indent=2) + "\n").encode()
 
 
+def read_settings(path: Path) -> dict[str, Any]:
+    """The settings of a configuration file this module wrote (JSON after `//` comments)."""
+    text = "\n".join(line for line in path.read_text().splitlines() if not line.startswith("//"))
+    settings: dict[str, Any] = json.loads(text)
+    return settings
+
+
 def _write_if_changed(path: Path, data: bytes, tell: Say) -> None:
     try:
         if path.read_bytes() == data:

@@ -1,0 +1,379 @@
+"""The secured deployment with real processes: a router started from the generated
+router.json5 (`whynav router --config`), and one client process per role opened from its
+<role>.json5. For every role, an allowed and a denied operation of every kind it could try.
+
+Absence (a denied put never arrives, an impostor never hears a query) is concluded once a
+later, allowed message over the same router has arrived, plus a short grace window."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import pytest
+import zenoh
+
+from services.ops.launch import Processes, free_port
+from services.ops.roles import load_roles
+from services.ops.secrets import ensure_secrets
+from services.ops.secure import SecureDeployment, client_settings, prepare, read_settings
+from tests.integration.probes import ProbeProcess, until, wait_for_port
+
+ROBOT = "freight"
+PREFIX = f"whynav/{ROBOT}"
+ROLES = ("sim", "controller", "spatial_model", "why", "dashboard", "companion", "ops")
+#: After the allowed messages arrived, how long denied ones still get to show up.
+GRACE = 0.5
+WAIT = 15.0
+
+
+def k(relative: str) -> str:
+    return f"{PREFIX}/{relative}"
+
+
+@pytest.fixture(scope="module")
+def secured(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    root = tmp_path_factory.mktemp("secured")
+    port = free_port()
+    deployment = prepare(root / "secure", port, robots=[ROBOT])
+    logs = root / "logs"
+    processes = Processes(logs)
+    router = processes.start("router", "router", "--config", str(deployment.router_config))
+    probes: dict[str, ProbeProcess] = {}
+    try:
+        wait_for_port(port, router)
+        probes = {role: ProbeProcess(role, deployment.configs[role], logs) for role in ROLES}
+        for role, probe in probes.items():
+            assert probe.ready, f"{role}: {probe.hello}"
+        yield deployment, probes, processes, logs
+    finally:
+        for probe in probes.values():
+            probe.close()
+        processes.stop_all()
+
+
+def test_the_role_table_is_what_the_router_enforces(secured: Any) -> None:
+    deployment, *_ = secured
+    settings = read_settings(deployment.router_config)
+    acl = settings["access_control"]
+    assert acl["enabled"] and acl["default_permission"] == "deny"
+    assert {s["id"] for s in acl["subjects"]} == set(load_roles()) == set(ROLES)
+    assert settings["listen"]["endpoints"] == [deployment.listen]
+    assert deployment.listen.startswith("tls/127.0.0.1:")
+
+
+# --- liveliness: tokens and who may see them ------------------------------------------------
+
+IMPOSTOR_TOKENS = {"sim": "alive/why", "controller": "alive/sim", "spatial_model": "alive/why",
+                   "why": "alive/controller", "dashboard": "alive/sim", "companion": "alive/why",
+                   "ops": "alive/controller"}  # fmt: skip
+GENUINE_TOKENS = {"sim": "alive/sim", "controller": "alive/controller",
+                  "spatial_model": "alive/spatial_model", "why": "alive/why"}  # fmt: skip
+#: role -> (a liveliness key it may watch, or None; one it may not)
+WATCH = {"sim": (None, "alive/controller"), "controller": ("alive/sim", "alive/why"),
+         "spatial_model": ("alive/controller", "alive/sim"),
+         "why": ("alive/controller", "alive/spatial_model"), "dashboard": ("alive/*", "**"),
+         "companion": (None, "alive/*"), "ops": ("alive/*", "**")}  # fmt: skip
+EVERY_GENUINE = {k(key) for key in [*GENUINE_TOKENS.values(), "alive/dashboard"]}
+
+
+def _matching(pattern: str, keys: set[str]) -> set[str]:
+    return {key for key in keys if zenoh.KeyExpr(k(pattern)).includes(key)}
+
+
+def _own_tokens(role: str) -> set[str]:
+    """A session sees its own tokens whatever the router allows: they never leave it."""
+    own = {k(IMPOSTOR_TOKENS[role])}
+    if role in GENUINE_TOKENS or role == "dashboard":
+        own.add(k(GENUINE_TOKENS.get(role, "alive/dashboard")))
+    return own
+
+
+def _sees(probe: ProbeProcess, key: str, expected: set[str]) -> bool:
+    return probe.live_keys(key) == expected
+
+
+def test_liveliness_tokens_and_watchers(secured: Any) -> None:
+    deployment, probes, _, logs = secured
+    # a second ops session that holds no token of its own: what it sees crossed the router
+    watcher = ProbeProcess("ops-watcher", deployment.configs["ops"], logs)
+    try:
+        assert watcher.ready, watcher.hello
+        watcher.call("live_sub", name="alive", key=k("alive/*"))
+        for role, (_, denied) in WATCH.items():
+            probes[role].call("live_sub", name="live-denied", key=k(denied))
+        for role, key in IMPOSTOR_TOKENS.items():  # every role tries to pass for a service
+            probes[role].call("token", name="impostor", key=k(key))
+        probes["dashboard"].call("token", name="genuine", key=k("alive/dashboard"))
+        dashboard = f"PUT {k('alive/dashboard')}"
+        first = watcher.call("seen_by", name="alive", want=[dashboard], wait=WAIT, grace=GRACE)
+        assert first["items"] == [dashboard], "an impostor token was seen"
+        until(lambda: watcher.call("live_get", key=k("alive/*"))["keys"], "a token is seen")
+        assert watcher.call("live_get", key=k("alive/*"))["keys"] == [k("alive/dashboard")]
+
+        for role, key in GENUINE_TOKENS.items():
+            probes[role].call("token", name="genuine", key=k(key))
+        want = sorted(f"PUT {key}" for key in EVERY_GENUINE)
+        seen = watcher.call("seen_by", name="alive", want=want, wait=WAIT, grace=GRACE)
+        assert sorted(seen["items"]) == want
+    finally:
+        watcher.close()
+    for role, (_, denied) in WATCH.items():
+        # tokens matching the denied key are there (the watcher saw them), yet the role learns
+        # of none but, at most, its own (which it declared itself)
+        own = _own_tokens(role)
+        assert _matching(denied, EVERY_GENUINE) - own, role
+        got = probes[role].call("live_get", key=k(denied))["keys"]
+        assert set(got) <= _matching(denied, own), (role, got)
+        events = probes[role].call("seen_by", name="live-denied")["items"]
+        assert {e.removeprefix("PUT ") for e in events} <= _matching(denied, own), (role, events)
+    for role, (allowed, _) in WATCH.items():
+        if allowed:
+            probe, expected = probes[role], _matching(allowed, EVERY_GENUINE | _own_tokens(role))
+            until(partial(_sees, probe, k(allowed), expected), f"{role} sees {allowed}")
+            probe.call("live_sub", name="live-allowed", key=k(allowed))
+            events = probe.items("live-allowed", want=[f"PUT {key}" for key in expected], wait=WAIT)
+            assert {e.removeprefix("PUT ") for e in events} == expected, role
+
+
+# --- publications and subscriptions ---------------------------------------------------------
+
+SUBS_ALLOWED = {"controller": ["spatial_model/update"],
+                "spatial_model": ["controller/decision", "controller/task"],
+                "why": ["controller/decision"], "dashboard": ["sim/state", "controller/decision"],
+                "companion": ["why/explanation", "controller/task"]}  # fmt: skip
+#: A session hands a sample it received to every one of its subscribers that matches, so a
+#: wider subscription is tried from a dashboard session of its own ("dashboard-wide").
+SUBS_DENIED = {"sim": ["controller/decision"], "controller": ["sim/state"],
+               "spatial_model": ["why/explanation"], "why": ["controller/task"],
+               "dashboard-wide": ["**"], "companion": ["sim/state", "controller/decision"],
+               "ops": ["sim/state"]}  # fmt: skip
+PUBS_ALLOWED = {"sim": ["sim/state"], "controller": ["controller/decision", "controller/task"],
+                "spatial_model": ["spatial_model/update"], "why": ["why/explanation"]}  # fmt: skip
+PUBS_DENIED = {"sim": "controller/decision", "controller": "why/explanation",
+               "spatial_model": "controller/decision", "why": "controller/task",
+               "dashboard": "controller/decision", "companion": "controller/decision",
+               "ops": "controller/task"}  # fmt: skip
+
+
+def _genuine(role: str, key: str, round_: int) -> str:
+    return f"{role}@{key}#{round_}"
+
+
+def _publishers_of(key: str) -> list[str]:
+    return [role for role, keys in PUBS_ALLOWED.items() if key in keys]
+
+
+def test_publications_reach_only_allowed_subscribers(secured: Any) -> None:
+    deployment, probes, _, logs = secured
+    wide = ProbeProcess("dashboard-wide", deployment.configs["dashboard"], logs)
+    try:
+        assert wide.ready, wide.hello
+        _publications({**probes, "dashboard-wide": wide})
+    finally:
+        wide.close()
+
+
+def _publications(probes: dict[str, ProbeProcess]) -> None:
+    subscriptions = [(role, key, True) for role, keys in SUBS_ALLOWED.items() for key in keys]
+    subscriptions += [(role, key, False) for role, keys in SUBS_DENIED.items() for key in keys]
+    for role, key, allowed in subscriptions:
+        probes[role].call("sub", name=f"sub {key} {allowed}", key=k(key))
+
+    def publish(round_: int) -> None:
+        for role, keys in PUBS_ALLOWED.items():
+            for key in keys:
+                probes[role].call("put", key=k(key), payload=_genuine(role, key, round_))
+
+    def wanted(key: str, round_: int) -> list[str]:
+        return [_genuine(role, key, round_) for role in _publishers_of(key)]
+
+    def everyone_heard(round_: int) -> bool:
+        publish(round_)
+        return all(
+            set(wanted(key, round_)) <= set(probes[role].items(f"sub {key} True"))
+            for role, key, allowed in subscriptions
+            if allowed
+        )
+
+    until(lambda: everyone_heard(1), "every allowed subscriber hears every allowed publisher")
+    for role, key in PUBS_DENIED.items():  # forgeries, now that every route is in place
+        probes[role].call("put", key=k(key), payload=f"forged-by-{role}")
+    publish(2)
+    for role, key, allowed in subscriptions:
+        name = f"sub {key} {allowed}"
+        if allowed:
+            items = probes[role].call("seen_by", name=name, want=wanted(key, 2), wait=WAIT,
+                                      grace=GRACE)["items"]  # fmt: skip
+            assert set(items) == set(wanted(key, 1) + wanted(key, 2)), (role, key, items)
+        else:
+            assert probes[role].call("seen_by", name=name)["items"] == [], (role, key)
+
+
+# --- queries and queryables -----------------------------------------------------------------
+
+QUERYABLES = {"sim": ["sim/act", "sim/reset", "sim/world"],
+              "controller": ["controller/decisions", "controller/evaluate"],
+              "spatial_model": ["spatial_model/model"], "why": ["why/explain"]}  # fmt: skip
+IMPOSTOR_QUERYABLES = {"sim": "controller/decisions", "controller": "why/explain",
+                       "spatial_model": "sim/act", "why": "spatial_model/model",
+                       "dashboard": "controller/evaluate", "companion": "why/explain",
+                       "ops": "sim/act"}  # fmt: skip
+QUERIES_ALLOWED = {"controller": ["sim/act", "sim/reset"],
+                   "spatial_model": ["controller/decisions"],
+                   "why": ["spatial_model/model", "controller/evaluate"],
+                   "dashboard": ["why/explain", "sim/world", "spatial_model/model"],
+                   "companion": ["why/explain"]}  # fmt: skip
+QUERIES_DENIED = {"sim": ["why/explain"], "controller": ["why/explain"],
+                  "spatial_model": ["sim/act"], "why": ["sim/reset"], "dashboard": ["sim/act"],
+                  "companion": ["sim/act", "sim/reset"], "ops": ["sim/world"]}  # fmt: skip
+
+
+def _answer(key: str) -> str:
+    [owner] = [role for role, keys in QUERYABLES.items() if key in keys]
+    return f"{owner}@{key}"
+
+
+def test_queries_reach_only_allowed_queryables(secured: Any) -> None:
+    _, probes, *_ = secured
+    for role, key in IMPOSTOR_QUERYABLES.items():  # declared first, so they had every chance
+        probes[role].call("queryable", name="impostor", key=k(key), reply=f"impostor-{role}")
+    for role, keys in QUERYABLES.items():
+        for key in keys:
+            probes[role].call("queryable", name=f"serves {key}", key=k(key), reply=f"{role}@{key}")
+    for role, keys in QUERIES_ALLOWED.items():
+        for key in keys:
+            until(partial(probes[role].replies, k(key)), f"{role} asks {key}")
+    for role, keys in QUERIES_ALLOWED.items():
+        for key in keys:
+            answer = probes[role].call("get", key=k(key))
+            assert answer == {"ok": True, "replies": [_answer(key)], "errors": []}, (role, key)
+    for role, keys in QUERIES_DENIED.items():
+        for key in keys:
+            answer = probes[role].call("get", key=k(key))
+            assert answer == {"ok": True, "replies": [], "errors": []}, (role, key)
+    for role, keys in QUERYABLES.items():
+        for key in keys:
+            assert probes[role].call("seen_by", name=f"serves {key}")["items"], (role, key)
+    for role in IMPOSTOR_QUERYABLES:
+        assert probes[role].call("seen_by", name="impostor", grace=GRACE)["items"] == [], role
+
+
+# --- the companion, as a person gets it -----------------------------------------------------
+
+
+def test_the_companion_asks_and_hears_but_cannot_drive_reset_or_forge(secured: Any) -> None:
+    deployment, probes, *_ = secured
+    text = deployment.configs["companion"].read_text()
+    assert "BEGIN" not in text and "_base64" in text  # all inline, base64: one file to hand over
+    companion = probes["companion"]
+    why, watcher = probes["why"], probes["dashboard"]
+    why.call("queryable", name="companion-test", key=k("why/explain"), reply="because")
+    question = k("why/explain?decision=latest;question=why")
+    until(lambda: "because" in companion.replies(question), "the companion's question is answered")
+    companion.call("sub", name="companion-hears", key=k("why/explanation"))
+    watcher.call("sub", name="companion-forgery", key=k("controller/decision"))
+    until(lambda: why.call("put", key=k("why/explanation"), payload="explained")
+          and companion.call("seen_by", name="companion-hears")["items"],
+          "the companion hears explanations")  # fmt: skip
+    probes["sim"].call("queryable", name="companion-drive", key=k("sim/act"), reply="moved")
+    probes["sim"].call("queryable", name="companion-reset", key=k("sim/reset"), reply="reset")
+    until(lambda: "moved" in probes["controller"].call("get", key=k("sim/act"))["replies"],
+          "the controller drives")  # fmt: skip
+    driven = len(probes["sim"].call("seen_by", name="companion-drive")["items"])
+    assert companion.call("get", key=k("sim/act"))["replies"] == []
+    assert companion.call("get", key=k("sim/reset"))["replies"] == []
+    companion.call("put", key=k("controller/decision"), payload="forged decision")
+    companion.call("queryable", name="companion-impostor", key=k("why/explain"), reply="lies")
+    companion.call("token", name="companion-token", key=k("alive/why"))
+    probes["controller"].call("put", key=k("controller/decision"), payload="real decision")
+    items = watcher.call("seen_by", name="companion-forgery", want=["real decision"], wait=WAIT,
+                         grace=GRACE)["items"]  # fmt: skip
+    assert "real decision" in items and "forged decision" not in items
+    replies = watcher.call("get", key=k("why/explain"))["replies"]
+    assert "because" in replies and "lies" not in replies
+    assert companion.call("seen_by", name="companion-impostor")["items"] == []
+    assert len(probes["sim"].call("seen_by", name="companion-drive")["items"]) == driven
+    assert probes["sim"].call("seen_by", name="companion-reset")["items"] == []
+
+
+# --- clients that are not who they say ------------------------------------------------------
+
+
+def _client_file(deployment: SecureDeployment, logs: Path, name: str, edit: Any) -> Path:
+    settings = client_settings(deployment.secrets, "companion", deployment.endpoint)
+    edit(settings)
+    path = logs / f"{name}.json5"
+    path.write_text(json.dumps(settings))
+    return path
+
+
+def test_a_client_without_the_right_credentials_cannot_connect(
+    secured: Any, tmp_path: Path
+) -> None:
+    deployment, _, _, logs = secured
+    rogue = ensure_secrets(tmp_path / "rogue", ["companion"])  # another CA, same common name
+
+    def no_certificate(s: dict[str, Any]) -> None:
+        tls = s["transport"]["link"]["tls"]
+        del tls["connect_certificate_base64"], tls["connect_private_key_base64"]
+        tls["enable_mtls"] = False
+
+    def wrong_password(s: dict[str, Any]) -> None:
+        s["transport"]["auth"]["usrpwd"]["password"] = "not-the-password-of-companion"
+
+    def no_password(s: dict[str, Any]) -> None:
+        del s["transport"]["auth"]
+
+    def rogue_certificate(s: dict[str, Any]) -> None:
+        other = client_settings(rogue, "companion", deployment.endpoint)
+        tls, theirs = s["transport"]["link"]["tls"], other["transport"]["link"]["tls"]
+        tls["connect_certificate_base64"] = theirs["connect_certificate_base64"]
+        tls["connect_private_key_base64"] = theirs["connect_private_key_base64"]
+
+    def plain_tcp(s: dict[str, Any]) -> None:
+        s["connect"]["endpoints"] = [deployment.endpoint.replace("tls/", "tcp/")]
+        s["transport"]["link"]["protocols"] = ["tcp"]
+
+    cases = {"no-certificate": no_certificate, "wrong-password": wrong_password,
+             "no-password": no_password, "rogue-certificate": rogue_certificate,
+             "plain-tcp": plain_tcp}  # fmt: skip
+    started = {name: ProbeProcess(name, _client_file(deployment, logs, name, edit), logs)
+               for name, edit in cases.items()}  # fmt: skip
+    try:
+        for name, probe in started.items():
+            assert not probe.ready, name
+            assert "Unable to connect" in probe.hello["error"], (name, probe.hello)
+    finally:
+        for probe in started.values():
+            probe.close()
+
+
+def test_a_certificate_and_another_roles_password_connect_but_may_do_nothing(
+    secured: Any,
+) -> None:
+    deployment, probes, _, logs = secured
+
+    def sim_certificate(s: dict[str, Any]) -> None:
+        sim = client_settings(deployment.secrets, "sim", deployment.endpoint)
+        s["transport"]["link"] = sim["transport"]["link"]  # the sim's key, the companion's login
+
+    mixed = ProbeProcess("mixed", _client_file(deployment, logs, "mixed", sim_certificate), logs)
+    try:
+        assert mixed.ready, mixed.hello
+        probes["why"].call("queryable", name="mixed-test", key=k("why/explain"), reply="mixed?")
+        until(lambda: "mixed?" in probes["companion"].call("get", key=k("why/explain"))["replies"],
+              "the real companion is answered")  # fmt: skip
+        assert mixed.call("get", key=k("why/explain"))["replies"] == []
+        assert mixed.call("get", key=k("sim/act"))["replies"] == []
+        mixed.call("sub", name="hears", key=k("why/explanation"))
+        probes["companion"].call("sub", name="mixed-control", key=k("why/explanation"))
+        until(lambda: probes["why"].call("put", key=k("why/explanation"), payload="x")
+              and probes["companion"].call("seen_by", name="mixed-control")["items"],
+              "the real companion hears")  # fmt: skip
+        assert mixed.call("seen_by", name="hears", grace=GRACE)["items"] == []
+    finally:
+        mixed.close()
