@@ -64,6 +64,8 @@ class ProbeProcess:
         return bool(self.hello.get("ready"))
 
     def call(self, do: str, **fields: Any) -> dict[str, Any]:
+        if not self.ready:
+            raise ProbeError(f"probe {self.name} has no session: {self.hello.get('error')}")
         assert self.process.stdin is not None
         self.process.stdin.write(json.dumps({"do": do, **fields}) + "\n")
         self.process.stdin.flush()

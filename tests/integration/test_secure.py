@@ -23,6 +23,8 @@ from services.ops.secure import SecureDeployment, client_settings, prepare, read
 from tests.integration.probes import ProbeProcess, until, wait_for_port
 
 ROBOT = "freight"
+#: The robot a real `whynav sim` serves, beside the probes' robot.
+REAL_ROBOT = "real"
 PREFIX = f"whynav/{ROBOT}"
 ROLES = ("sim", "controller", "spatial_model", "why", "dashboard", "companion", "ops")
 #: After the allowed messages arrived, how long denied ones still get to show up.
@@ -38,7 +40,7 @@ def k(relative: str) -> str:
 def secured(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     root = tmp_path_factory.mktemp("secured")
     port = free_port()
-    deployment = prepare(root / "secure", port, robots=[ROBOT])
+    deployment = prepare(root / "secure", port, robots=[ROBOT, REAL_ROBOT])
     logs = root / "logs"
     processes = Processes(logs)
     router = processes.start("router", "router", "--config", str(deployment.router_config))
@@ -63,6 +65,25 @@ def test_the_role_table_is_what_the_router_enforces(secured: Any) -> None:
     assert {s["id"] for s in acl["subjects"]} == set(load_roles()) == set(ROLES)
     assert settings["listen"]["endpoints"] == [deployment.listen]
     assert deployment.listen.startswith("tls/127.0.0.1:")
+    assert settings["transport"]["link"]["protocols"] == ["tls"]
+    assert settings["adminspace"] == {"enabled": False}
+
+
+def test_a_service_runs_from_its_role_config(secured: Any) -> None:
+    deployment, probes, processes, _ = secured
+    processes.start("sim", "sim", "--config", str(deployment.configs["sim"]), "--robot", REAL_ROBOT)
+    alive = f"whynav/{REAL_ROBOT}/alive/sim"
+    until(lambda: probes["ops"].live_keys(alive), "the sim is up", deadline_s=60)
+    [world] = probes["controller"].replies(f"whynav/{REAL_ROBOT}/sim/world")
+    assert json.loads(world)["format"] == "semaforr-world/1"
+    assert probes["companion"].replies(f"whynav/{REAL_ROBOT}/sim/world") == []
+    assert "(config " in processes.log("sim")
+
+
+def test_no_client_reaches_the_admin_space(secured: Any) -> None:
+    _, probes, *_ = secured
+    for role in ROLES:
+        assert probes[role].replies("@/**") == [], role
 
 
 # --- liveliness: tokens and who may see them ------------------------------------------------
