@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import queue
+import re
 import socket
 import subprocess
 import sys
@@ -25,12 +26,14 @@ class ProbeError(RuntimeError):
 class ProbeProcess:
     """One secure_probe process; `call` sends a command and returns its answer."""
 
-    def __init__(self, name: str, config: Path, logs: Path) -> None:
+    def __init__(self, name: str, config: Path, logs: Path, log_level: str = "error") -> None:
         self.name = name
-        self.stderr = open(logs / f"probe-{name}.log", "wb")  # noqa: SIM115 (closed in close())
+        self.log_path = logs / f"probe-{name}.log"
+        self.stderr = open(self.log_path, "wb")  # noqa: SIM115 (closed in close())
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", "RUST_LOG": log_level}
         self.process = subprocess.Popen(
             [*PROBE, str(config)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=self.stderr, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+            stderr=self.stderr, text=True, env=env,
         )  # fmt: skip
         self.lines: queue.Queue[str] = queue.Queue()
         threading.Thread(target=self._read, daemon=True).start()
@@ -73,6 +76,10 @@ class ProbeProcess:
         if not answer.get("ok"):
             raise ProbeError(f"probe {self.name}: {do} {fields}: {answer.get('error')}")
         return answer
+
+    def log(self) -> str:
+        """What the probe's Zenoh logged (to stderr), without terminal colours."""
+        return re.sub(r"\x1b\[[0-9;]*m", "", self.log_path.read_text(errors="replace"))
 
     def replies(self, key: str) -> list[str]:
         """The replies to a query of `key` (remote queryables only)."""

@@ -359,15 +359,23 @@ def test_a_client_without_the_right_credentials_cannot_connect(
         s["connect"]["endpoints"] = [deployment.endpoint.replace("tls/", "tcp/")]
         s["transport"]["link"]["protocols"] = ["tcp"]
 
-    cases = {"no-certificate": no_certificate, "wrong-password": wrong_password,
-             "no-password": no_password, "rogue-certificate": rogue_certificate,
-             "plain-tcp": plain_tcp}  # fmt: skip
-    started = {name: ProbeProcess(name, _client_file(deployment, logs, name, edit), logs)
-               for name, edit in cases.items()}  # fmt: skip
+    #: case -> (how its file is made, why Zenoh says it could not connect: the TLS
+    #: handshake fails, or the router closes the session at its login step)
+    cases = {
+        "no-certificate": (no_certificate, "received fatal alert: CertificateRequired"),
+        "wrong-password": (wrong_password, "close message (reason GENERIC) in response to an "
+                                           "OpenSyn"),
+        "no-password": (no_password, "close message (reason 0) in response to an InitSyn"),
+        "rogue-certificate": (rogue_certificate, "received fatal alert: DecryptError"),
+        "plain-tcp": (plain_tcp, "early eof"),
+    }  # fmt: skip
+    started = {name: ProbeProcess(name, _client_file(deployment, logs, name, edit), logs, "warn")
+               for name, (edit, _) in cases.items()}  # fmt: skip
     try:
         for name, probe in started.items():
             assert not probe.ready, name
             assert "Unable to connect" in probe.hello["error"], (name, probe.hello)
+            assert cases[name][1] in probe.log(), name
     finally:
         for probe in started.values():
             probe.close()
@@ -398,3 +406,44 @@ def test_a_certificate_and_another_roles_password_connect_but_may_do_nothing(
         assert mixed.call("seen_by", name="hears", grace=GRACE)["items"] == []
     finally:
         mixed.close()
+
+
+def test_a_client_does_not_join_a_router_it_cannot_verify(secured: Any, tmp_path: Path) -> None:
+    """A router with another CA's certificate, or reached by a name its certificate does not
+    carry, is refused by the client: a role's file talks only to this deployment's router."""
+    deployment, _, processes, logs = secured
+    port = free_port()
+    rogue = prepare(tmp_path / "rogue", port, listen_host="0.0.0.0")
+    router = processes.start("rogue-router", "router", "--config", str(rogue.router_config))
+    wait_for_port(port, router)
+
+    def ours_at(host: str) -> Any:
+        def edit(s: dict[str, Any]) -> None:
+            s["connect"]["endpoints"] = [f"tls/{host}:{port}"]
+
+        return edit
+
+    theirs = ProbeProcess("rogue-own", rogue.configs["companion"], logs)  # the rogue's own file
+    ours = ProbeProcess("to-rogue", _client_file(deployment, logs, "to-rogue",
+                                                 ours_at("127.0.0.1")), logs, "warn")  # fmt: skip
+    unnamed = ProbeProcess("rogue-by-ip", _rogue_file(rogue, logs, "127.0.0.2"), logs, "warn")
+    try:
+        assert theirs.ready, theirs.hello  # the rogue router works, for its own clients
+        assert not ours.ready and "Unable to connect" in ours.hello["error"]
+        assert "invalid peer certificate: BadSignature" in ours.log()
+        assert not unnamed.ready and "Unable to connect" in unnamed.hello["error"]
+        assert 'certificate not valid for name "127.0.0.2"' in unnamed.log()
+    finally:
+        for probe in (theirs, ours, unnamed):
+            probe.close()
+        processes.stop("rogue-router")
+
+
+def _rogue_file(rogue: SecureDeployment, logs: Path, host: str) -> Path:
+    """The rogue deployment's own companion file, reaching its router by an address that its
+    certificate does not carry."""
+    settings = read_settings(rogue.configs["companion"])
+    settings["connect"]["endpoints"] = [rogue.endpoint.replace("127.0.0.1", host)]
+    path = logs / "rogue-by-ip.json5"
+    path.write_text(json.dumps(settings))
+    return path
