@@ -23,11 +23,13 @@ ROLES_FILE = Path(__file__).with_name("roles.toml")
 #: role sends to the router; egress is what the router passes on to the role. Verified
 #: against Zenoh 1.10.2 (tests/integration/test_secure.py): a subscriber needs its
 #: samples let out as well as its declaration let in, a querier its replies, a queryable its
-#: queries, a liveliness watcher the tokens it asks about.
+#: queries, a liveliness watcher the tokens it asks about; and a declared publisher (what
+#: the services use) stops sending unless it hears of the subscribers on its keys, a
+#: declared querier of the queryables.
 FLOWS: dict[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
-    "pub": (("ingress", ("put", "delete")),),
+    "pub": (("ingress", ("put", "delete")), ("egress", ("declare_subscriber",))),
     "sub": (("ingress", ("declare_subscriber",)), ("egress", ("put", "delete"))),
-    "query": (("ingress", ("query",)), ("egress", ("reply",))),
+    "query": (("ingress", ("query",)), ("egress", ("reply", "declare_queryable"))),
     "queryable": (("ingress", ("declare_queryable", "reply")), ("egress", ("query",))),
     "token": (("ingress", ("liveliness_token",)),),
     "liveliness": (

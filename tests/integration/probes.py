@@ -81,9 +81,9 @@ class ProbeProcess:
         """What the probe's Zenoh logged (to stderr), without terminal colours."""
         return re.sub(r"\x1b\[[0-9;]*m", "", self.log_path.read_text(errors="replace"))
 
-    def replies(self, key: str) -> list[str]:
+    def replies(self, key: str, via: str = "session") -> list[str]:
         """The replies to a query of `key` (remote queryables only)."""
-        return list(self.call("get", key=key)["replies"])
+        return list(self.call("get", key=key, via=via)["replies"])
 
     def live_keys(self, key: str) -> set[str]:
         """The liveliness tokens a liveliness query of `key` finds."""

@@ -59,6 +59,8 @@ class Probe:
         self.seen: dict[str, Seen] = {}
         self.held: dict[str, Any] = {}
         self.workers: list[threading.Thread] = []
+        self.publishers: dict[str, zenoh.Publisher] = {}
+        self.queriers: dict[str, zenoh.Querier] = {}
 
     def _watch(self, name: str) -> Seen:
         if name in self.seen:
@@ -73,19 +75,37 @@ class Probe:
         )
         return {}
 
-    def put(self, key: str, payload: str) -> dict[str, Any]:
-        self.session.put(key, payload)
+    def put(self, key: str, payload: str, via: str = "session") -> dict[str, Any]:
+        """Put with session.put, or with a declared publisher (as the services do), which sends
+        only once it has learned of a matching subscriber."""
+        if via == "publisher":
+            if key not in self.publishers:
+                self.publishers[key] = self.session.declare_publisher(
+                    key, allowed_destination=zenoh.Locality.REMOTE
+                )
+            self.publishers[key].put(payload)
+        else:
+            self.session.put(key, payload, allowed_destination=zenoh.Locality.REMOTE)
         return {}
 
-    def get(self, key: str, timeout: float = 2.0) -> dict[str, Any]:
+    def get(self, key: str, timeout: float = 2.0, via: str = "session") -> dict[str, Any]:
+        """Ask with session.get, or with a declared querier, which asks only once it has
+        learned of a matching queryable."""
+        options: dict[str, Any] = {
+            "target": zenoh.QueryTarget.ALL,
+            "consolidation": zenoh.ConsolidationMode.NONE,
+            "allowed_destination": zenoh.Locality.REMOTE,
+            "timeout": timeout,
+        }
+        if via == "querier":
+            key_expr, _, parameters = key.partition("?")
+            if key_expr not in self.queriers:
+                self.queriers[key_expr] = self.session.declare_querier(key_expr, **options)
+            answers = self.queriers[key_expr].get(parameters=parameters or None)
+        else:
+            answers = self.session.get(key, **options)
         replies, errors = [], []
-        for reply in self.session.get(
-            key,
-            target=zenoh.QueryTarget.ALL,
-            consolidation=zenoh.ConsolidationMode.NONE,
-            allowed_destination=zenoh.Locality.REMOTE,
-            timeout=timeout,
-        ):
+        for reply in answers:
             if reply.ok is not None:
                 replies.append(reply.ok.payload.to_string())
             elif reply.err is not None:

@@ -8,6 +8,7 @@ later, allowed message over the same router has arrived, plus a short grace wind
 from __future__ import annotations
 
 import json
+import subprocess
 from collections.abc import Iterator
 from functools import partial
 from pathlib import Path
@@ -20,6 +21,7 @@ from services.ops.launch import Processes, free_port
 from services.ops.roles import load_roles
 from services.ops.secrets import ensure_secrets
 from services.ops.secure import SecureDeployment, client_settings, prepare, read_settings
+from tests.commands import WHYNAV
 from tests.integration.probes import ProbeProcess, until, wait_for_port
 
 ROBOT = "freight"
@@ -69,15 +71,37 @@ def test_the_role_table_is_what_the_router_enforces(secured: Any) -> None:
     assert settings["adminspace"] == {"enabled": False}
 
 
-def test_a_service_runs_from_its_role_config(secured: Any) -> None:
-    deployment, probes, processes, _ = secured
-    processes.start("sim", "sim", "--config", str(deployment.configs["sim"]), "--robot", REAL_ROBOT)
-    alive = f"whynav/{REAL_ROBOT}/alive/sim"
-    until(lambda: probes["ops"].live_keys(alive), "the sim is up", deadline_s=60)
+def test_the_services_run_a_mission_from_their_role_configs(secured: Any) -> None:
+    """The role table is enough for the real services: each started with --config from its
+    own <role>.json5, the learner learns, Why explains live, and a companion asks why."""
+    deployment, probes, processes, logs = secured
+    common = ("--robot", REAL_ROBOT)
+    learner = ["spatial-model", "--run-dir", str(logs / "model")]
+    services = {"sim": ["sim"], "spatial_model": learner, "why": ["why"]}
+    for role, (command, *extra) in services.items():
+        processes.start(role, command, "--config", str(deployment.configs[role]), *common, *extra)
+    for role in services:
+        alive = f"whynav/{REAL_ROBOT}/alive/{role}"
+        until(partial(probes["ops"].live_keys, alive), f"{role} is up", deadline_s=60)
     [world] = probes["controller"].replies(f"whynav/{REAL_ROBOT}/sim/world")
     assert json.loads(world)["format"] == "semaforr-world/1"
     assert probes["companion"].replies(f"whynav/{REAL_ROBOT}/sim/world") == []
+    processes.start("controller", "controller", "--config", str(deployment.configs["controller"]),
+                    *common, "--first", "2", "--seed", "1", "--run-dir", str(logs / "run"),
+                    "--linger")  # fmt: skip
+    until(lambda: "mission done" in processes.log("controller"), "the mission", deadline_s=120)
+    until(lambda: "revision 2" in processes.log("spatial_model"), "the learner learns")
+    assert "carrying on" not in processes.log("controller")  # it always had the model it asked for
     assert "(config " in processes.log("sim")
+    asked = _ask("--config", str(deployment.configs["companion"]), *common)
+    assert asked.returncode == 0 and "why: I " in asked.stdout, asked.stderr
+    refused = _ask("--config", str(deployment.configs["ops"]), *common, "--timeout", "1")
+    assert refused.returncode == 2 and "no Why service answered" in refused.stderr
+
+
+def _ask(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*WHYNAV, "ask", "why", *args], capture_output=True, text=True,
+                          timeout=60, check=False)  # fmt: skip
 
 
 def test_no_client_reaches_the_admin_space(secured: Any) -> None:
@@ -204,16 +228,16 @@ def _publications(probes: dict[str, ProbeProcess]) -> None:
     for role, key, allowed in subscriptions:
         probes[role].call("sub", name=f"sub {key} {allowed}", key=k(key))
 
-    def publish(round_: int) -> None:
+    def publish(round_: int, via: str) -> None:
         for role, keys in PUBS_ALLOWED.items():
             for key in keys:
-                probes[role].call("put", key=k(key), payload=_genuine(role, key, round_))
+                probes[role].call("put", key=k(key), payload=_genuine(role, key, round_), via=via)
 
     def wanted(key: str, round_: int) -> list[str]:
         return [_genuine(role, key, round_) for role in _publishers_of(key)]
 
     def everyone_heard(round_: int) -> bool:
-        publish(round_)
+        publish(round_, "publisher")  # as the services do: a publisher needs its subscribers
         return all(
             set(wanted(key, round_)) <= set(probes[role].items(f"sub {key} True"))
             for role, key, allowed in subscriptions
@@ -222,8 +246,9 @@ def _publications(probes: dict[str, ProbeProcess]) -> None:
 
     until(lambda: everyone_heard(1), "every allowed subscriber hears every allowed publisher")
     for role, key in PUBS_DENIED.items():  # forgeries, now that every route is in place
-        probes[role].call("put", key=k(key), payload=f"forged-by-{role}")
-    publish(2)
+        for via in ("publisher", "session"):
+            probes[role].call("put", key=k(key), payload=f"forged-by-{role}", via=via)
+    publish(2, "session")
     for role, key, allowed in subscriptions:
         name = f"sub {key} {allowed}"
         if allowed:
@@ -266,16 +291,17 @@ def test_queries_reach_only_allowed_queryables(secured: Any) -> None:
         for key in keys:
             probes[role].call("queryable", name=f"serves {key}", key=k(key), reply=f"{role}@{key}")
     for role, keys in QUERIES_ALLOWED.items():
-        for key in keys:
-            until(partial(probes[role].replies, k(key)), f"{role} asks {key}")
-    for role, keys in QUERIES_ALLOWED.items():
-        for key in keys:
-            answer = probes[role].call("get", key=k(key))
-            assert answer == {"ok": True, "replies": [_answer(key)], "errors": []}, (role, key)
-    for role, keys in QUERIES_DENIED.items():
-        for key in keys:
-            answer = probes[role].call("get", key=k(key))
-            assert answer == {"ok": True, "replies": [], "errors": []}, (role, key)
+        for key in keys:  # as the services may: a querier needs its queryables
+            until(partial(probes[role].replies, k(key), "querier"), f"{role} asks {key}")
+    for via in ("querier", "session"):
+        for role, keys in QUERIES_ALLOWED.items():
+            for key in keys:
+                answer = probes[role].call("get", key=k(key), via=via)
+                assert answer == {"ok": True, "replies": [_answer(key)], "errors": []}, (role, key)
+        for role, keys in QUERIES_DENIED.items():
+            for key in keys:
+                answer = probes[role].call("get", key=k(key), via=via)
+                assert answer == {"ok": True, "replies": [], "errors": []}, (role, key)
     for role, keys in QUERYABLES.items():
         for key in keys:
             assert probes[role].call("seen_by", name=f"serves {key}")["items"], (role, key)
