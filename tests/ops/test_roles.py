@@ -93,7 +93,8 @@ def test_the_access_control_denies_by_default_and_binds_each_subject_three_ways(
     act = rules["controller:query:ingress"]
     assert act["flows"] == ["ingress"] and act["messages"] == ["query"]
     assert "whynav/freight/sim/*" in act["key_exprs"] and "whynav/other/sim/*" in act["key_exprs"]
-    assert rules["controller:query:egress"]["messages"] == ["reply"]
+    assert rules["controller:query:egress"]["messages"] == ["reply", "declare_queryable"]
+    assert rules["controller:pub:egress"]["messages"] == ["declare_subscriber"]
     assert not any(rule.startswith("companion:pub") for rule in rules)
     assert [p["id"] for p in acl["policies"]] == [s["id"] for s in acl["subjects"]]
 
