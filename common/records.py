@@ -1,4 +1,4 @@
-"""The wire records of `interfaces.md` as msgspec Structs.
+"""The wire records of docs/interfaces.md as msgspec Structs.
 
 Every record is tagged (field "type") and versioned (field "version") so that a reader
 can tell what it holds; new fields always get defaults so that old readers keep working.
@@ -8,22 +8,68 @@ and the version are optional on input.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Final, Literal
 
 import msgspec
 
 SCHEMA_VERSION: Final = 1
 
-#: Tier names a record may carry. The original's numeric codes 1.1 ... 1.8 (and 1, 3)
-#: are accepted too and normalised by `normalize_tier`.
-TIER_NAMES: Final = ("victory", "tier3")
+#: Tier names a record may carry: Victory, the Enforcer (tier 1, toward a visible waypoint of
+#: the plan) and tier 3. The original's numeric codes 1.1 ... 1.8 (and 1, 3) are accepted too
+#: and normalised by `normalize_tier`.
+TIER_NAMES: Final = ("victory", "enforcer", "tier3")
 ORIGINAL_TIER1_CODES: Final = ("1.1", "1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8")
 
 #: Tier-1 advisors that veto: the paper's, and the original's names for its vetoers.
 VETOERS: Final = ("AvoidWalls", "NotOpposite", "AvoidObstacles", "DontGoBack", "Situation")
 
-Question = Literal["why", "why_not", "confidence", "what_if", "all"]
-QUESTIONS: Final = ("why", "why_not", "confidence", "what_if", "all")
+Question = Literal["why", "why_not", "confidence", "what_if", "all", "plan", "route"]
+QUESTIONS: Final = ("why", "why_not", "confidence", "what_if", "all", "plan", "route")
+#: Other spellings people use for the questions (hyphens, plain words).
+QUESTION_ALIASES: Final = {
+    "why-not": "why_not", "whynot": "why_not", "what-if": "what_if", "whatif": "what_if",
+    "how-sure": "confidence", "how_sure": "confidence", "sure": "confidence",
+    "why-this-way": "plan", "which-way": "route",
+}  # fmt: skip
+
+
+def canonical_question(text: str) -> str:
+    """The question's own name for any accepted spelling ("why-not" -> "why_not")."""
+    key = text.strip().lower()
+    return QUESTION_ALIASES.get(key, key)
+
+
+class Record(msgspec.Struct, tag_field="type", kw_only=True, omit_defaults=True):
+    """What every record on the wire shares: a "type" tag naming it (each subclass gives its
+    own) and a schema version. Fields a newer writer added are read past (interfaces: new
+    fields get defaults, so old readers keep working)."""
+
+    version: int = SCHEMA_VERSION
+
+
+class Request(Record, forbid_unknown_fields=True):
+    """A request someone may write by hand: an unknown field (a typo such as "alternatve")
+    is an error naming it, never silently ignored."""
+
+
+class Part(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """A piece of a record (untagged)."""
+
+
+class LaserGeometry(msgspec.Struct, frozen=True, kw_only=True):
+    """How a scan's ranges map to bearings: beam i points at angle_min + i * angle_increment
+    (rad, relative to the heading); ranges are capped at range_max (m). It travels with the
+    records, so no reader needs the simulator's own constants."""
+
+    beams: int
+    angle_min: float
+    angle_increment: float
+    range_max: float
+
+    @property
+    def angle_max(self) -> float:
+        return self.angle_min + (self.beams - 1) * self.angle_increment
 
 
 class Waypoint(msgspec.Struct, frozen=True, array_like=True):
@@ -35,7 +81,7 @@ class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     landmark: str = ""
 
 
-class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
+class Plan(Part):
     """The tier-2 plan a decision followed: the chosen route, how the planners scored it, and
     the strongest alternative, so that Why can say why this way and which way."""
 
@@ -68,9 +114,7 @@ class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
     planning_ms: float = 0.0
 
 
-class DecisionRecord(
-    msgspec.Struct, tag="decision_record", tag_field="type", kw_only=True, omit_defaults=True
-):
+class DecisionRecord(Record, tag="decision_record"):
     """One SemaFORR decision: what was chosen, among what, and every Advisor's comment."""
 
     decision: int
@@ -92,19 +136,27 @@ class DecisionRecord(
     run: str = ""
     time: float | None = None
     scan: list[float] | None = None
+    #: The geometry of `scan`.
+    laser: LaserGeometry | None = None
     model_revision: int | None = None
     timings: dict[str, float] = {}
     #: The tier-2 plan this decision followed (the `plan` controller profile), else None.
     plan: Plan | None = None
-    version: int = SCHEMA_VERSION
+
+
+class DecisionPage(Record, tag="decision_page"):
+    """One page of stored decisions (`controller/decisions?from=N;to=M`): replies are bounded
+    in size, so a long range comes a page at a time; `next` is where the next page starts
+    (None: the range is done)."""
+
+    records: list[DecisionRecord] = []
+    next: int | None = None
 
 
 TaskEventKind = Literal["started", "reached", "abandoned", "mission_done"]
 
 
-class TaskEvent(
-    msgspec.Struct, tag="task_event", tag_field="type", kw_only=True, omit_defaults=True
-):
+class TaskEvent(Record, tag="task_event"):
     """A target's life: started, reached, abandoned (out of decisions), or the mission done."""
 
     kind: TaskEventKind
@@ -120,25 +172,83 @@ class TaskEvent(
     #: a reached target: the spatial model's trails end with it).
     pose: tuple[float, float, float] | None = None
     scan: list[float] | None = None
-    version: int = SCHEMA_VERSION
+    laser: LaserGeometry | None = None
 
 
-class ExplainRequest(
-    msgspec.Struct, tag="explain_request", tag_field="type", kw_only=True, omit_defaults=True
-):
-    """A question about one decision (by id, `latest`, or an inline record)."""
+#: Coordinates beyond this (m) are no place on any floor: refused, not computed with.
+COORDINATE_LIMIT: Final = 1e5
+#: Headings beyond this (rad) are refused rather than wrapped (a 1e308 is a mistake).
+HEADING_LIMIT: Final = 1e3
+
+
+def check_point(name: str, *values: float, limit: float = COORDINATE_LIMIT) -> None:
+    """ValueError naming `name` unless every value is finite and within +-limit."""
+    for value in values:
+        if not math.isfinite(value) or abs(value) > limit:
+            raise ValueError(f"{name}: {value!r} is not a finite number within +-{limit:g}")
+
+
+#: Every spelling of a question a request may use (canonical_question maps it to its name).
+QuestionSpelling = Literal[
+    "why", "why_not", "confidence", "what_if", "all", "plan", "route",
+    "why-not", "whynot", "what-if", "whatif", "how-sure", "how_sure", "sure",
+    "why-this-way", "which-way",
+]  # fmt: skip
+WhyProfileName = Literal["paper", "semaforr-2021"]
+ReplyFormat = Literal["json", "msgpack", "text"]
+
+
+class TaskPage(Record, tag="task_page"):
+    """One page of the run's task events (`controller/tasks?from=K`), in the order they
+    happened; `next` is the index of the next page's first event (None: no more)."""
+
+    events: list[TaskEvent] = []
+    next: int | None = None
+
+
+class RunInfo(Record, tag="run_info"):
+    """What the controller is doing (`controller/run`): the run it makes decisions for."""
+
+    run: str
+    #: The id of the last decision made (0 before any).
+    decisions: int = 0
+    #: Task events so far.
+    tasks: int = 0
+    #: The 0-based index of the target under way (None: the mission is done).
+    target: int | None = None
+    targets: int = 0
+    profile: str = ""
+
+
+class ExplainRequest(Request, tag="explain_request"):
+    """A question about one decision (by id, `latest`, or an inline record). Decoding checks
+    it: the question's spelling, the profile, the format, finite numbers."""
 
     decision: int | str | None = None
-    question: str = "all"
+    question: QuestionSpelling = "all"
     alternative: str | None = None
     x: float | None = None
     y: float | None = None
     theta: float | None = None
     target: tuple[float, float] | None = None
-    profile: str = "paper"
-    format: str = "json"
+    profile: WhyProfileName = "paper"
+    format: ReplyFormat = "json"
     record: DecisionRecord | None = None
-    version: int = SCHEMA_VERSION
+
+    def __post_init__(self) -> None:
+        self.question = canonical_question(self.question)  # type: ignore[assignment]
+        for name in ("x", "y"):
+            value = getattr(self, name)
+            if value is not None:
+                check_point(name, value)
+        if self.theta is not None:
+            check_point("theta", self.theta, limit=HEADING_LIMIT)
+        if self.target is not None:
+            check_point("target", *self.target)
+        if isinstance(self.decision, str) and self.decision != "latest":
+            if not self.decision.strip().isdigit():
+                raise ValueError(f"decision: an id or 'latest', not {self.decision[:40]!r}")
+            self.decision = int(self.decision)
 
 
 class WhyNotAnswer(msgspec.Struct, frozen=True):
@@ -148,18 +258,33 @@ class WhyNotAnswer(msgspec.Struct, frozen=True):
     text: str
 
 
-class Answers(msgspec.Struct, kw_only=True, omit_defaults=True):
-    """The three answers; a question that was not asked is left out."""
+class PlanAnswer(Part):
+    """The answer to "Why are you going this way?": why this route rather than the strongest
+    alternative, and how sure the robot is of it."""
+
+    why: str
+    confidence: str
+    #: The original why_plan's two further lines (the semaforr-2021 profile): why the robot
+    #: prefers its plan, and why not the user's (the alternative).
+    preference: str | None = None
+    why_not: str | None = None
+
+
+class Answers(Part):
+    """The answers; a question that was not asked is left out."""
 
     why: str | None = None
     confidence: str | None = None
     why_not: list[WhyNotAnswer] | None = None
     what_if: str | None = None
+    #: question=plan: "Why are you going this way?"
+    plan: PlanAnswer | None = None
+    #: question=route: "Which way are we going?", and (semaforr-2021) the alternative's route.
+    route: str | None = None
+    route_alternative: str | None = None
 
 
-class Explanation(
-    msgspec.Struct, tag="explanation", tag_field="type", kw_only=True, omit_defaults=True
-):
+class Explanation(Record, tag="explanation"):
     """Answers to one question (or all) about one decision, with their statistics."""
 
     decision: int
@@ -170,20 +295,27 @@ class Explanation(
     answers: Answers
     stats: dict[str, Any] = {}
     elapsed_ms: float | None = None
-    version: int = SCHEMA_VERSION
+    #: What the explained decision was about, so a reader can label it without the record:
+    #: its run, the 0-based task (target) it worked toward, that target, the robot's pose and
+    #: the chosen action ("forward:4").
+    run: str = ""
+    task: int | None = None
+    target: tuple[float, float] | None = None
+    pose: tuple[float, float, float] | None = None
+    action: str | None = None
 
 
-class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, omit_defaults=True):
+class ErrorReply(Record, tag="error"):
     """The answer to a request that cannot be served: a code, and a message naming the field."""
 
     error: str
     message: str
     field: str | None = None
-    version: int = SCHEMA_VERSION
 
 
 def normalize_tier(value: str | float) -> str | None:
-    """Canonical tier name: "victory", "tier3" or an original code "1.2" ... "1.8"; None if unknown.
+    """Canonical tier name: "victory", "enforcer", "tier3" or an original code "1.2" ... "1.8";
+    None if unknown.
 
     The original logs VICTORY as 1 (paper era) or 1.1 (HEAD) and tier 3 as 3.
     """
@@ -207,9 +339,7 @@ class Pose(msgspec.Struct, frozen=True, array_like=True):
     theta: float
 
 
-class SensorState(
-    msgspec.Struct, tag="sensor_state", tag_field="type", kw_only=True, omit_defaults=True
-):
+class SensorState(Record, tag="sensor_state"):
     """What the robot senses after an action: its pose and one laser scan."""
 
     pose: Pose
@@ -222,10 +352,16 @@ class SensorState(
     #: Counts actions and resets, so a reader can tell states apart.
     seq: int
     world: str = ""
-    version: int = SCHEMA_VERSION
+
+    @property
+    def laser(self) -> LaserGeometry:
+        return LaserGeometry(
+            beams=len(self.ranges), angle_min=self.angle_min,
+            angle_increment=self.angle_increment, range_max=self.range_max,
+        )  # fmt: skip
 
 
-class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True):
+class ActResult(Record, tag="act_result"):
     """The outcome of one action: how far it really went, whether a wall stopped it."""
 
     action: str
@@ -234,18 +370,31 @@ class ActResult(msgspec.Struct, tag="act_result", tag_field="type", kw_only=True
     collided: bool
     time: float
     state: SensorState
-    version: int = SCHEMA_VERSION
 
 
-class ResetRequest(
-    msgspec.Struct, tag="reset_request", tag_field="type", kw_only=True, omit_defaults=True
-):
+class EvaluateRequest(Request, tag="evaluate_request"):
+    """A hypothetical decision state for `controller/evaluate`: a pose, optionally a target
+    (default: the current one) and a scan (default: the simulator's scan from the pose)."""
+
+    pose: Pose
+    target: tuple[float, float] | None = None
+    ranges: list[float] | None = None
+
+    def __post_init__(self) -> None:
+        check_point("pose", self.pose.x, self.pose.y)
+        check_point("theta", self.pose.theta, limit=HEADING_LIMIT)
+        if self.target is not None:
+            check_point("target", *self.target)
+        if self.ranges is not None and not all(math.isfinite(r) and r >= 0 for r in self.ranges):
+            raise ValueError("ranges: every range must be a finite number of metres >= 0")
+
+
+class ResetRequest(Request, tag="reset_request"):
     """Put the robot at a pose (default: the world's start), optionally in a new world."""
 
     pose: Pose | None = None
     #: A whole `semaforr-world/1` object, or None to keep the current world.
     world: dict[str, Any] | None = None
-    version: int = SCHEMA_VERSION
 
 
 # ----------------------------------------------------------------------------- the spatial model
@@ -267,7 +416,7 @@ class Door(msgspec.Struct, frozen=True, array_like=True):
     strength: int
 
 
-class Region(msgspec.Struct, kw_only=True):
+class Region(Part):
     """A circle of free space: centre, radius (the clearance at the centre), exits, doors."""
 
     x: float
@@ -286,13 +435,11 @@ class Marker(msgspec.Struct, frozen=True, kw_only=True):
     ranges: list[float]
 
 
-class Trail(msgspec.Struct, kw_only=True):
+class Trail(Part):
     markers: list[Marker]
 
 
-class SpatialModel(
-    msgspec.Struct, tag="spatial_model", tag_field="type", kw_only=True, omit_defaults=True
-):
+class SpatialModel(Record, tag="spatial_model"):
     """SemaFORR's learned model: regions with exits and doors, trails, conveyors, skeleton."""
 
     revision: int = 0
@@ -306,4 +453,7 @@ class SpatialModel(
     #: The tasks learned from, in order, as "run:task".
     learned: list[str] = []
     run: str = ""
-    version: int = SCHEMA_VERSION
+    #: The geometry of the trail markers' scans.
+    laser: LaserGeometry | None = None
+    #: The learner's dead-end test (docs/semaforr.md §9.8): exits spread less than this (rad).
+    dead_end_spread: float = 1.5707963267948966

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any
 
 import msgspec
 
 from common.actions import PAUSE, ActionNameError, ActionTable
-from common.records import VETOERS, DecisionRecord, ErrorReply, normalize_tier
+from common.records import VETOERS, DecisionRecord, ErrorReply, Plan, Waypoint, normalize_tier
 
 _json_decoder = msgspec.json.Decoder(DecisionRecord)
 _msgpack_decoder = msgspec.msgpack.Decoder(DecisionRecord)
@@ -35,22 +36,39 @@ class RecordError(ValueError):
         return ErrorReply(error=self.code, message=self.message, field=self.field)
 
 
-def _field_of(error: msgspec.ValidationError) -> str | None:
-    """The `$.a.b` path msgspec puts at the end of its messages, as `a.b`."""
+def field_of(error: msgspec.ValidationError) -> str | None:
+    """The `$.a.b` path msgspec puts at the end of its messages, as `a.b`; for a check of the
+    record's own (`__post_init__`, no path) the field its message starts with ("x: ...")."""
     text = str(error)
     marker = " - at `$"
     if marker not in text:
-        return None
+        named = _NAMED.match(text)
+        return named.group(1) if named else None
     path = text.rsplit(marker, 1)[1].rstrip("`")
     return path.lstrip(".") or None
+
+
+_NAMED = re.compile(r"^([a-z_]+): ")
 
 
 def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+#: The plan's mappings of planner -> number.
+_PLAN_NUMBERS = ("scores", "costs", "alternative_scores", "alternative_costs")
+
+
 def _mapping_culprit(obj: Any, top: str) -> str | None:
     """msgspec writes dict keys as `[...]`; find the key whose value has the wrong type."""
+    if top.startswith("plan.") and isinstance(obj, dict) and isinstance(obj.get("plan"), dict):
+        name = top.removeprefix("plan.")
+        mapping = obj["plan"].get(name)
+        if name in _PLAN_NUMBERS and isinstance(mapping, dict):
+            for key, value in mapping.items():
+                if not _is_number(value):
+                    return f"{top}.{key}"
+        return None
     if not isinstance(obj, dict) or not isinstance(obj.get(top), dict):
         return None
     for key, value in obj[top].items():
@@ -68,7 +86,7 @@ def _mapping_culprit(obj: Any, top: str) -> str | None:
 
 
 def _invalid(error: msgspec.ValidationError, obj: Any) -> RecordError:
-    field = _field_of(error)
+    field = field_of(error)
     if field is not None and "[...]" in field:
         field = _mapping_culprit(obj, field.split("[", 1)[0]) or field
     message = str(error).rsplit(" - at `$", 1)[0]
@@ -95,7 +113,9 @@ def decode_record_json(data: bytes | str) -> DecisionRecord:
         try:
             obj = json.loads(data)
         except (ValueError, UnicodeDecodeError):
-            raise RecordError("malformed_json", f"malformed JSON: {e}") from None
+            raise RecordError(
+                "malformed_json", f"not JSON: {str(e).removeprefix('JSON is malformed: ')}"
+            ) from None
         if not isinstance(obj, dict):
             raise RecordError("invalid_record", "a decision record must be a JSON object") from None
         return convert_record(obj)
@@ -123,7 +143,7 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     """Check a record's meaning against an action table; return its normalised tier.
 
     `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too
-    or only in `vetoes` (as interfaces.md does). Raises RecordError naming the field for:
+    or only in `vetoes` (as docs/interfaces.md does). Raises RecordError naming the field for:
     an unknown tier or action, a chosen action that is not a candidate or was vetoed, a
     strength that is not finite or outside [0, 10], a comment on a vetoed or non-candidate
     action, an unknown vetoer, and a tier-3 record without comments (unless tier 1 left
@@ -133,7 +153,7 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     if tier is None:
         raise RecordError(
             "unknown_tier",
-            f"tier: {record.tier!r} is not a tier; expected 'victory', 'tier3' "
+            f"tier: {record.tier!r} is not a tier; expected 'victory', 'enforcer', 'tier3' "
             "or an original code 1.1 ... 1.8",
             "tier",
         )
@@ -210,7 +230,63 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
                 f"chosen: no advisor commented on {record.chosen!r} in a tier-3 record",
                 "chosen",
             )
+    if record.plan is not None:
+        validate_plan(record.plan)
     return tier
+
+
+def _bad_plan(field: str, problem: str) -> RecordError:
+    return RecordError("bad_plan", f"{field}: {problem}", field)
+
+
+def _check_length(value: float, field: str) -> None:
+    if not math.isfinite(value) or value < 0.0:
+        raise _bad_plan(field, f"{value!r} is not a finite length >= 0")
+
+
+def _check_waypoints(waypoints: list[Waypoint], field: str) -> None:
+    for i, point in enumerate(waypoints):
+        for axis, value in (("x", point.x), ("y", point.y)):
+            if not math.isfinite(value):
+                raise _bad_plan(f"{field}[{i}].{axis}", f"{value!r} is not a finite coordinate")
+
+
+def _check_planner_numbers(values: dict[str, float], field: str, scores: bool) -> None:
+    for planner, value in values.items():
+        if not planner:
+            raise _bad_plan(field, "a planner name is empty")
+        if not math.isfinite(value) or (scores and not 0.0 <= value <= 10.0):
+            wanted = "a finite score in [0, 10]" if scores else "a finite cost"
+            raise _bad_plan(f"{field}.{planner}", f"{value!r} is not {wanted}")
+
+
+def validate_plan(plan: Plan) -> None:
+    """Check the tier-2 plan a decision followed, naming the field (`plan.scores.distance`):
+    finite coordinates, lengths and costs, scores in [0, 10] (they are normalised), `current`
+    within 0 ... len(waypoints), and non-empty planner names."""
+    if plan.id < 1:
+        raise _bad_plan("plan.id", f"{plan.id} is not a plan number (they count from 1)")
+    if not plan.planner:
+        raise _bad_plan("plan.planner", "the planner of the chosen plan is empty")
+    _check_waypoints(plan.waypoints, "plan.waypoints")
+    if not 0 <= plan.current <= len(plan.waypoints):
+        raise _bad_plan(
+            "plan.current",
+            f"{plan.current} is not a waypoint index in 0 ... {len(plan.waypoints)} "
+            "(len(waypoints) = heading for the target itself)",
+        )
+    _check_length(plan.length, "plan.length")
+    _check_planner_numbers(plan.scores, "plan.scores", scores=True)
+    _check_planner_numbers(plan.costs, "plan.costs", scores=False)
+    if plan.alternative is not None and not plan.alternative:
+        raise _bad_plan("plan.alternative", "the alternative's planner is empty (use null)")
+    _check_planner_numbers(plan.alternative_scores, "plan.alternative_scores", scores=True)
+    _check_planner_numbers(plan.alternative_costs, "plan.alternative_costs", scores=False)
+    if plan.alternative_length is not None:
+        _check_length(plan.alternative_length, "plan.alternative_length")
+    _check_waypoints(plan.alternative_waypoints, "plan.alternative_waypoints")
+    if not math.isfinite(plan.planning_ms) or plan.planning_ms < 0.0:
+        raise _bad_plan("plan.planning_ms", f"{plan.planning_ms!r} is not a finite time >= 0")
 
 
 def only_pause_left(record: DecisionRecord) -> bool:
@@ -225,3 +301,14 @@ def only_pause_left(record: DecisionRecord) -> bool:
 def offered_actions(record: DecisionRecord) -> list[str]:
     """The decision's whole action set: the candidates tier 3 weighed and the vetoed ones."""
     return [*record.candidates, *(name for name in record.vetoes if name not in record.candidates)]
+
+
+def error_from_reply(payload: bytes, default_code: str) -> RecordError:
+    """Another service's error reply as our own error (its code, message and field), so that
+    errors passed along are never nested JSON strings."""
+    try:
+        reply = msgspec.json.decode(payload, type=ErrorReply)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        text = payload.decode("utf-8", "replace")[:300]
+        return RecordError(default_code, text or "the service gave an empty error")
+    return RecordError(reply.error, reply.message, reply.field)

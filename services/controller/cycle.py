@@ -1,4 +1,5 @@
-"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote (§2.4, §3, §4).
+"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote
+(docs/semaforr.md §2.4, §3, §4).
 
 Pure: a scan, a target and the cycle's own memory in; one decision out. Randomness only
 from the seeded generator it was handed (ties between totals).
@@ -72,7 +73,7 @@ class DecisionCycle:
         self.rng = np.random.default_rng(seed)
         if advisors is None:
             advisors = [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
-            advisors += spatial_advisors(profile.spatial)  # type: ignore[arg-type]
+            advisors += spatial_advisors(profile.spatial)
         self.advisors: list[Advisor] = list(advisors)
         self.tier_two = tier_two
         self.new_target()

@@ -3,23 +3,17 @@ it arrives, every pose kept for the paths, every task event, with a progress bar
 
 from __future__ import annotations
 
-import argparse
-import queue
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import msgspec
-import zenoh
 
-from common.keys import Keys
 from common.records import Explanation, TaskEvent
-from common.service import open_session
-from common.zenoh_conf import client_config
 from services.experiment.aggregate import Aggregate
-from services.ops.deploy import down_folder, up
+from services.ops.stack import StackOptions
+from services.ops.watch import watched
 
 
 class _Pose(msgspec.Struct):
@@ -34,21 +28,27 @@ class _Pose(msgspec.Struct):
 class Run:
     aggregate: Aggregate = field(default_factory=Aggregate)
     events: list[TaskEvent] = field(default_factory=list)
-    #: task -> positions of its decisions, in order
-    paths: dict[int, list[tuple[float, float]]] = field(default_factory=dict)
+    #: task -> decision id -> position (the subscriptions are not ordered with each other,
+    #: so positions are put in order by id when the run is done)
+    positions: dict[int, dict[int, tuple[float, float]]] = field(default_factory=dict)
     explained: int = 0
     decided: int = 0
     wall_s: float = 0.0
     stack: Path | None = None
 
-
-def _enqueue(inbox: queue.Queue[tuple[str, bytes]], kind: str) -> Callable[[zenoh.Sample], None]:
-    """A subscriber callback that only hands the sample over."""
-
-    def put(sample: zenoh.Sample) -> None:
-        inbox.put((kind, sample.payload.to_bytes()))
-
-    return put
+    @property
+    def paths(self) -> dict[int, list[tuple[float, float]]]:
+        """task -> the positions of its decisions in order, ending where it ended."""
+        ends = {e.task: e.pose for e in self.events if e.kind in ("reached", "abandoned")}
+        out: dict[int, list[tuple[float, float]]] = {}
+        for task in sorted({*self.positions, *ends}):
+            steps = self.positions.get(task, {})
+            path = [steps[i] for i in sorted(steps)]
+            end = ends.get(task)
+            if end is not None:
+                path.append((end[0], end[1]))
+            out[task] = path
+        return out
 
 
 def _bar(run: Run, total: int, began: float) -> str:
@@ -62,41 +62,29 @@ def _bar(run: Run, total: int, began: float) -> str:
             f"{run.decided} decisions, {rate:.0f}/s, ~{left / 60:.1f} min left ")  # fmt: skip
 
 
-def collect(args: argparse.Namespace, total: int, folder: Path, timeout: float) -> Run:
+TOPICS = {"why": "why/explanation", "task": "controller/task", "decision": "controller/decision"}
+#: How long the last explanations may take to arrive after the mission is done (s).
+DRAIN_TIMEOUT = 30.0
+
+
+def collect(options: StackOptions, total: int, folder: Path, timeout: float) -> Run:
     """Start everything, run the mission, collect, stop everything."""
     run = Run()
-    keys = Keys(args.robot)
-    inbox: queue.Queue[tuple[str, bytes]] = queue.Queue()
-    held: dict[str, object] = {}
-
-    def watch(endpoint: str) -> None:
-        session = open_session(client_config(endpoint))
-        held["session"] = session
-        subs = []
-        for kind, key in (("why", keys.why_explanation), ("task", keys.controller_task),
-                          ("decision", keys.controller_decision)):  # fmt: skip
-            subs.append(session.declare_subscriber(key, _enqueue(inbox, kind)))
-        held["subs"] = subs
-
     began = time.monotonic()
-    status, _, stack = up(args, folder, ready=watch)
-    run.stack = stack
-    if status:
-        raise RuntimeError(f"the system did not start (logs in {stack}/logs)")
     explanation = msgspec.msgpack.Decoder(Explanation)
     task = msgspec.msgpack.Decoder(TaskEvent)
     pose = msgspec.msgpack.Decoder(_Pose)
-    finished_at: float | None = None
-    try:
+    with watched(options, folder, TOPICS) as (stack, watch):
+        run.stack = stack.run_folder
         deadline = began + timeout
+        last: int | None = None  # the mission's last decision id, once it is done
         while time.monotonic() < deadline:
-            if finished_at is not None and (run.explained >= run.decided
-                                            or time.monotonic() > finished_at + 30):  # fmt: skip
+            if last is not None and run.explained >= last and run.decided >= last:
                 break
-            try:
-                kind, payload = inbox.get(timeout=0.5)
-            except queue.Empty:
+            message = watch.take(0.5)
+            if message is None:
                 continue
+            kind, payload = message
             if kind == "why":
                 run.aggregate.add(explanation.decode(payload))
                 run.explained += 1
@@ -104,22 +92,15 @@ def collect(args: argparse.Namespace, total: int, folder: Path, timeout: float) 
                 p = pose.decode(payload)
                 run.decided += 1
                 if p.task is not None and p.pose is not None:
-                    run.paths.setdefault(p.task, []).append((p.pose[0], p.pose[1]))
+                    run.positions.setdefault(p.task, {})[p.decision] = (p.pose[0], p.pose[1])
             else:
                 event = task.decode(payload)
                 run.events.append(event)
-                if event.kind in ("reached", "abandoned") and event.pose is not None:
-                    run.paths.setdefault(event.task, []).append((event.pose[0], event.pose[1]))
+                if event.kind in ("reached", "abandoned"):
                     print(_bar(run, total, began), end="", file=sys.stderr, flush=True)
                 if event.kind == "mission_done":
-                    finished_at = time.monotonic()
+                    last = event.decision
+                    deadline = min(deadline, time.monotonic() + DRAIN_TIMEOUT)
         print(file=sys.stderr)
-    finally:
-        session = held.get("session")
-        if isinstance(session, zenoh.Session):
-            for sub in held.get("subs", []):  # type: ignore[attr-defined]
-                sub.undeclare()
-            session.close()
-        down_folder(stack)
     run.wall_s = time.monotonic() - began
     return run

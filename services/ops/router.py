@@ -9,15 +9,21 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import sys
+import signal
+import threading
+from pathlib import Path
+from types import FrameType
 
 import zenoh
 
-from common.service import open_session, stop_event_on_signals
+from common.exit_codes import IN_USE, OK, USAGE
+from common.shell import configure_logging, quiet_zenoh_logs
 from common.zenoh_conf import (
     DEFAULT_ROUTER,
+    EndpointError,
     ZenohConfigError,
     config_file,
+    endpoint,
     load_config,
     router_config,
     zenoh_message,
@@ -29,54 +35,83 @@ log = logging.getLogger("whynav.router")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--listen", action="append", metavar="ENDPOINT",
-        help=f"endpoint to listen on (repeatable; default {DEFAULT_ROUTER}; "
+        help=f"endpoint to listen on, repeatable (default: {DEFAULT_ROUTER}; loopback only; "
         "with --config, replaces the file's)",
     )  # fmt: skip
     parser.add_argument(
-        "--connect", action="append", metavar="ENDPOINT",
+        "--connect", action="append", default=[], metavar="ENDPOINT",
         help="another router to join, for a deployment across machines (repeatable; "
         "with --config, replaces the file's)",
     )  # fmt: skip
     parser.add_argument(
-        "--config", metavar="FILE", type=config_file,
-        help="start from this Zenoh JSON5 configuration (mode must be router or unset)",
+        "--config", type=config_file, metavar="FILE",
+        help="start from this Zenoh JSON5 configuration (mode router or unset), e.g. a "
+        "secured deployment's router.json5",
     )  # fmt: skip
 
 
-def configure(args: argparse.Namespace) -> zenoh.Config:
-    """The router's configuration from the flags; ZenohConfigError if the file is unfit."""
-    if args.config is None:
-        return router_config(args.listen or [DEFAULT_ROUTER], args.connect)
-    conf = load_config(args.config)
+def configure(
+    listen: list[str] | None, connect: list[str], path: Path | None = None
+) -> tuple[zenoh.Config, list[str]]:
+    """The router's configuration and what it listens on; ZenohConfigError if the file is
+    unfit."""
+    if path is None:
+        listen = listen or [DEFAULT_ROUTER]
+        return router_config(listen, connect), listen
+    conf = load_config(path)
     mode = json.loads(conf.get_json("mode"))
     if mode not in (None, "router"):
-        raise ZenohConfigError(f"{args.config}: mode is {mode!r}; a router needs 'router'")
+        raise ZenohConfigError(f"{path}: mode is {mode!r}; a router needs 'router'")
     conf.insert_json5("mode", json.dumps("router"))
-    if args.listen:
-        conf.insert_json5("listen/endpoints", json.dumps(args.listen))
-    if args.connect:
-        conf.insert_json5("connect/endpoints", json.dumps(args.connect))
-    return conf
+    if listen:
+        conf.insert_json5("listen/endpoints", json.dumps(listen))
+    if connect:
+        conf.insert_json5("connect/endpoints", json.dumps(connect))
+    endpoints = json.loads(conf.get_json("listen/endpoints"))
+    if isinstance(endpoints, dict):
+        endpoints = endpoints.get("router", [])
+    return conf, [str(e) for e in endpoints or []]
 
 
-def main(args: argparse.Namespace) -> int:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s router %(levelname)s %(message)s")
+def serve(
+    listen: list[str], connect: list[str], stop: threading.Event, config: zenoh.Config | None = None
+) -> int:
+    """Route until `stop` is set (from `config` when given, else on `listen`/`connect`)."""
+    quiet_zenoh_logs()
     try:
-        conf = configure(args)
-        listen = json.loads(conf.get_json("listen/endpoints"))
-        stop = stop_event_on_signals()
-        session = open_session(conf)
-    except ZenohConfigError as e:
-        print(f"whynav router: {e}", file=sys.stderr)
-        return 2
+        session = zenoh.open(config if config is not None else router_config(listen, connect))
     except zenoh.ZError as e:
-        print(f"whynav router: cannot start: {zenoh_message(e)}", file=sys.stderr)
-        return 1
+        text = str(e)
+        if "in use" in text.lower() or "address already" in text.lower():
+            log.error("cannot listen on %s: the address is already in use", ", ".join(listen))
+            return IN_USE
+        log.error("cannot start the router on %s: %s", ", ".join(listen), zenoh_message(e))
+        return USAGE
     try:
-        where = listen if isinstance(listen, list) else listen.get("router", [])
-        source = f" (config {args.config})" if args.config else ""
-        log.info("routing on %s%s", ", ".join(where) or "no endpoint", source)
+        log.info("routing on %s", ", ".join(listen) or "no endpoint")
         stop.wait()
     finally:
         session.close()
-    return 0
+    log.info("stopped")
+    return OK
+
+
+def main(args: argparse.Namespace) -> int:
+    configure_logging("router")
+    try:
+        listen = [endpoint(e) for e in args.listen] if args.listen else None
+        connect = [endpoint(e) for e in args.connect]
+        config, listening = configure(listen, connect, args.config)
+    except (EndpointError, ZenohConfigError) as e:
+        log.error("%s", e)
+        return USAGE
+    if args.config is not None:
+        log.info("configuration %s", args.config)
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    return serve(listening, connect, stop, config)

@@ -3,10 +3,24 @@ learner can learn when the task's target is reached."""
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
-from common.records import DecisionRecord, TaskEvent
+import numpy as np
+import numpy.typing as npt
+
+from common.records import DecisionRecord, LaserGeometry, TaskEvent
 from services.spatial_model.experience import States, states_of
+
+log = logging.getLogger("whynav.spatial_model")
+
+#: How many handed-over tasks are remembered (to drop their late records).
+FINISHED_KEPT = 10_000
+#: Tasks whose states are being collected at once, at most (a flood of records of made-up
+#: tasks lets the oldest go, with a warning).
+TASKS_KEPT = 8
+#: States kept of one task, at most (a task beyond it keeps its newest).
+STATES_KEPT = 20_000
 
 
 @dataclass
@@ -17,14 +31,38 @@ class TaskRecorder:
     poses: dict[tuple[str, int], dict[int, tuple[float, float, float]]] = field(
         default_factory=dict
     )
-    scans: dict[tuple[str, int], dict[int, list[float]]] = field(default_factory=dict)
+    scans: dict[tuple[str, int], dict[int, npt.NDArray[np.float64]]] = field(default_factory=dict)
+    #: (run, task) -> the geometry of its scans
+    lasers: dict[tuple[str, int], LaserGeometry] = field(default_factory=dict)
+    #: Tasks already handed over, newest last (bounded): a late record of one is dropped
+    #: instead of starting a buffer nobody will empty.
+    finished: dict[tuple[str, int], None] = field(default_factory=dict)
 
     def add(self, record: DecisionRecord) -> None:
-        if record.task is None or record.pose is None or not record.scan:
+        """Keep a decision state; records without a pose, a scan or its geometry teach
+        nothing and are passed over."""
+        if record.task is None or record.pose is None or not record.scan or record.laser is None:
             return
         key = (record.run, record.task)
-        self.poses.setdefault(key, {})[record.decision] = record.pose
-        self.scans.setdefault(key, {})[record.decision] = record.scan
+        if key in self.finished:
+            return
+        if key not in self.poses and len(self.poses) >= TASKS_KEPT:
+            oldest = next(iter(self.poses))
+            log.warning("too many tasks under way at once; forgetting the states of %s", oldest)
+            self._forget(oldest)
+        poses = self.poses.setdefault(key, {})
+        scans = self.scans.setdefault(key, {})
+        poses[record.decision] = record.pose
+        scans[record.decision] = np.asarray(record.scan, dtype=np.float64)
+        self.lasers.setdefault(key, record.laser)
+        if len(poses) > STATES_KEPT:
+            first = min(poses)
+            del poses[first], scans[first]
+
+    def _forget(self, key: tuple[str, int]) -> None:
+        self.poses.pop(key, None)
+        self.scans.pop(key, None)
+        self.lasers.pop(key, None)
 
     def missing(self, event: TaskEvent) -> list[int]:
         """Decision ids of the event's task that were never seen (to fetch them)."""
@@ -34,16 +72,21 @@ class TaskRecorder:
 
     def finish(self, event: TaskEvent) -> States | None:
         """The reached task's states in decision order, ending with its final state."""
-        poses = self.poses.pop((event.run, event.task), {})
-        scans = self.scans.pop((event.run, event.task), {})
-        if event.kind != "reached":
+        key = (event.run, event.task)
+        self.finished[key] = None
+        while len(self.finished) > FINISHED_KEPT:
+            del self.finished[next(iter(self.finished))]
+        poses = self.poses.pop(key, {})
+        scans = self.scans.pop(key, {})
+        laser = self.lasers.pop(key, None) or event.laser
+        if event.kind != "reached" or laser is None:
             return None
         order = sorted(poses)
         path = [poses[i] for i in order]
         ranges = [scans[i] for i in order]
         if event.pose is not None and event.scan:
             path.append(event.pose)
-            ranges.append(event.scan)
+            ranges.append(np.asarray(event.scan, dtype=np.float64))
         if not path:
             return None
-        return states_of(path, ranges)
+        return states_of(path, ranges, laser)

@@ -6,42 +6,23 @@ data, so wording and thresholds change without touching code.
 
 from __future__ import annotations
 
-import bisect
+import difflib
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from typing import Any, Literal
 
+import msgspec
+
 from common.actions import ActionTable, action_table
+from services.why.phrase_table import PhraseTable
+from services.why.plan_answers import PlanWording, parse_plan_wording
+from services.why.route import RouteWording
+from services.why.waypoints import WaypointNames
 
 PROFILES = ("paper", "semaforr-2021")
 DEFAULT_PROFILE = "paper"
-
-
-@dataclass(frozen=True)
-class PhraseTable:
-    """Ascending (upper bound, phrase) pairs: a value gets the first phrase whose bound >= it."""
-
-    bounds: tuple[float, ...]
-    phrases: tuple[str, ...]
-
-    @classmethod
-    def from_pairs(cls, pairs: list[list[Any]]) -> PhraseTable:
-        bounds = tuple(float(b) for b, _ in pairs)
-        if list(bounds) != sorted(bounds):
-            raise ValueError(f"phrase table bounds are not ascending: {bounds}")
-        return cls(bounds, tuple(str(p) for _, p in pairs))
-
-    def index(self, value: float) -> int:
-        """Position of the value's interval; len(self.bounds) above the last bound (or NaN)."""
-        if value != value:  # NaN lies in no interval
-            return len(self.bounds)
-        return bisect.bisect_left(self.bounds, value)
-
-    def phrase(self, value: float) -> str:
-        i = self.index(value)
-        return self.phrases[i] if i < len(self.phrases) else ""
 
 
 @dataclass(frozen=True)
@@ -50,18 +31,30 @@ class Rationale:
     opposition: str
     why_not: str
     missing_in_original: bool = False
+    #: The texts while the decision heads for a waypoint of a plan, with {waypoint} for its
+    #: name; None when the rationale does not speak of the target.
+    on_route: Rationale | None = None
+
+    def heading_for(self, waypoint: str | None) -> Rationale:
+        """The texts for a decision heading for `waypoint` (None: the target itself)."""
+        r = self.on_route
+        if waypoint is None or r is None:
+            return self
+        return Rationale(
+            support=r.support.format(waypoint=waypoint),
+            opposition=r.opposition.format(waypoint=waypoint),
+            why_not=r.why_not.format(waypoint=waypoint),
+        )
 
 
-@dataclass(frozen=True)
-class TierOneTexts:
+class TierOneTexts(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     why: str
     confidence: str
     why_not_suffix: str
     why_with_typo: str | None = None
 
 
-@dataclass(frozen=True)
-class Switches:
+class Switches(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     spread: Literal["sample", "population"]
     mention: Literal["every", "strongest"]
     serial_comma_why: bool
@@ -74,6 +67,85 @@ class Switches:
     list_phrase_key_00: bool
     tier_1_8_typo: bool
     empty_rationale_for_unknown: bool
+
+
+class _Strict(msgspec.Struct, forbid_unknown_fields=True):
+    """A section of a profile file: an unknown key (a typo) is an error naming it."""
+
+
+class _Thresholds(_Strict):
+    t_support: list[tuple[float, str]]
+    mention_band: tuple[float, float]
+    agreement: list[tuple[float, str]]
+    overall_support: list[tuple[float, str]]
+    confidence: list[tuple[float, str]]
+    support_difference: list[tuple[float, str]]
+    clear_preference: float
+
+
+class _Templates(_Strict):
+    clause: str
+    why_with_opposition: str
+    why: str
+    why_without_support: str
+    what_if_with_opposition: str
+    what_if: str
+    what_if_without_support: str
+    support_sentence: str
+    confidence_both: str
+    confidence_agreement: str
+    confidence_support: str
+    confidence_concede_agreement: str
+    confidence_concede_support: str
+    why_not_both: str
+    why_not_for: str
+    why_not_against: str
+    why_not_neither: str
+    vetoed: str
+    tier1_why_not: str
+    not_offered_turn: str
+    not_offered_move: str
+    not_offered: str
+
+
+class _OnlyPause(_Strict):
+    moves_why: str
+    moves_confidence: str
+    other_why: str
+    other_confidence: str
+
+
+class _Rationale(_Strict):
+    support: str
+    opposition: str
+    why_not: str | None = None
+    missing_in_original: bool = False
+    on_route: _Rationale | None = None
+
+
+class ProfileFile(_Strict):
+    """The layout of a profile's TOML file, checked as it is read."""
+
+    name: str
+    action_table: str
+    switches: Switches
+    thresholds: _Thresholds
+    templates: _Templates
+    only_pause: _OnlyPause
+    tier1: dict[str, TierOneTexts]
+    veto_reasons: dict[str, str]
+    actions: dict[str, tuple[str, str]]
+    rationales: dict[str, _Rationale]
+    aliases: dict[str, str]
+    waypoint: dict[str, Any]
+    distances: dict[str, Any]
+    plan: dict[str, Any]
+    route: dict[str, Any]
+    synonyms: dict[str, str] = {}
+
+
+class ProfileError(ValueError):
+    """A profile file that cannot be used; the message names the key."""
 
 
 @dataclass(frozen=True)
@@ -98,6 +170,11 @@ class Profile:
     phrases: dict[str, tuple[str, str]]
     rationales: dict[str, Rationale]
     aliases: dict[str, str]
+    #: Plans (tier 2): the waypoint's names, lengths as spoken, "why this way", "which way".
+    waypoints: WaypointNames
+    distances: PhraseTable
+    plan: PlanWording
+    route: RouteWording
     _lookup: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def base(self, action: str) -> str:
@@ -120,58 +197,102 @@ class Profile:
         return found
 
     def resolve_action(self, text: str) -> str | None:
-        """An action named by its name ("left:2") or a phrase ("bear left", "bearing left")."""
-        key = " ".join(text.strip().lower().split())
-        return self._lookup.get(key)
+        """An action named by its name ("left:2"), a phrase ("bear left", "bearing left") or
+        plain words ("stop", "go straight"), whatever the case and punctuation."""
+        return self._lookup.get(phrase_key(text))
+
+    def suggestions(self, text: str, count: int = 3) -> list[str]:
+        """The phrases closest to an unknown alternative ("did you mean ...?")."""
+        key = phrase_key(text)
+        words = [k for k in self._lookup if not k[-1:].isdigit()]
+        return difflib.get_close_matches(key, words, n=count, cutoff=0.5)
+
+    @property
+    def action_phrases(self) -> list[str]:
+        """One phrase per action, in listing order: what a person may ask about."""
+        return [self.base(name) for name in self.actions.names]
 
 
-def _build_lookup(actions: ActionTable, phrases: dict[str, tuple[str, str]]) -> dict[str, str]:
+_PUNCTUATION = str.maketrans({c: " " for c in "?!.,;\"'`()"})
+_ASKING = ("why not ", "why didn't you ", "why did you not ", "why don't you ", "why no ")
+
+
+def phrase_key(text: str) -> str:
+    """`"Why not TURN left?"` -> `"turn left"`: the form phrases are looked up by."""
+    key = " ".join(text.lower().translate(_PUNCTUATION).split())
+    for asking in _ASKING:
+        if key.startswith(asking):
+            key = key[len(asking) :]
+    return key.replace(" : ", ":")
+
+
+def _build_lookup(
+    actions: ActionTable, phrases: dict[str, tuple[str, str]], synonyms: dict[str, str]
+) -> dict[str, str]:
     lookup: dict[str, str] = {}
     for name in actions.names:
         lookup[name] = name
+        lookup[name.replace(":", " ")] = name
         for form in phrases[name]:
-            lookup.setdefault(form.lower(), name)
+            lookup.setdefault(phrase_key(form), name)
+    for words, name in synonyms.items():
+        if name not in actions:
+            raise ValueError(f"synonyms.{words}: {name!r} is not an action of the profile")
+        lookup.setdefault(phrase_key(words), name)
     return lookup
 
 
+def _rationale(r: _Rationale) -> Rationale:
+    return Rationale(
+        support=r.support,
+        opposition=r.opposition,
+        why_not=r.why_not if r.why_not is not None else r.support,
+        missing_in_original=r.missing_in_original,
+        on_route=_rationale(r.on_route) if r.on_route is not None else None,
+    )
+
+
+def _table(pairs: list[tuple[float, str]]) -> PhraseTable:
+    return PhraseTable.from_pairs([[bound, phrase] for bound, phrase in pairs])
+
+
 def parse_profile(data: dict[str, Any]) -> Profile:
-    """Build a Profile from the parsed TOML, checking that every action has its phrases."""
-    actions = action_table(data["action_table"])
-    th = data["thresholds"]
-    phrases = {str(k): (str(v[0]), str(v[1])) for k, v in data["actions"].items()}
+    """Build a Profile from the parsed TOML: every key checked (an unknown one, a missing
+    one or a wrong type is a ProfileError naming it), and every action given its phrases."""
+    try:
+        f = msgspec.convert(data, ProfileFile)
+    except msgspec.ValidationError as e:
+        raise ProfileError(f"profile {data.get('name', '?')}: {e}") from None
+    actions = action_table(f.action_table)
+    th = f.thresholds
+    phrases = {str(k): (v[0], v[1]) for k, v in f.actions.items()}
     missing = [name for name in actions.names if name not in phrases]
     if missing:
-        raise ValueError(f"profile {data['name']}: no phrases for {', '.join(missing)}")
-    rationales = {
-        name: Rationale(
-            support=r["support"],
-            opposition=r["opposition"],
-            why_not=r.get("why_not", r["support"]),
-            missing_in_original=bool(r.get("missing_in_original", False)),
-        )
-        for name, r in data["rationales"].items()
-    }
-    tier1 = {str(k): TierOneTexts(**v) for k, v in data["tier1"].items()}
-    low, high = th["mention_band"]
+        raise ProfileError(f"profile {f.name}: no phrases for {', '.join(missing)}")
+    low, high = th.mention_band
     return Profile(
-        name=data["name"],
+        name=f.name,
         actions=actions,
-        switches=Switches(**data["switches"]),
-        t_support=PhraseTable.from_pairs(th["t_support"]),
+        switches=f.switches,
+        t_support=_table(th.t_support),
         mention_band=(float(low), float(high)),
-        agreement=PhraseTable.from_pairs(th["agreement"]),
-        overall_support=PhraseTable.from_pairs(th["overall_support"]),
-        confidence=PhraseTable.from_pairs(th["confidence"]),
-        support_difference=PhraseTable.from_pairs(th["support_difference"]),
-        clear_preference=float(th["clear_preference"]),
-        templates=dict(data["templates"]),
-        only_pause=dict(data["only_pause"]),
-        tier1=tier1,
-        veto_reasons=dict(data["veto_reasons"]),
+        agreement=_table(th.agreement),
+        overall_support=_table(th.overall_support),
+        confidence=_table(th.confidence),
+        support_difference=_table(th.support_difference),
+        clear_preference=th.clear_preference,
+        templates=msgspec.structs.asdict(f.templates),
+        only_pause=msgspec.structs.asdict(f.only_pause),
+        tier1=dict(f.tier1),
+        veto_reasons=dict(f.veto_reasons),
         phrases=phrases,
-        rationales=rationales,
-        aliases=dict(data["aliases"]),
-        _lookup=_build_lookup(actions, phrases),
+        rationales={name: _rationale(r) for name, r in f.rationales.items()},
+        aliases=dict(f.aliases),
+        waypoints=WaypointNames.from_toml(f.waypoint),
+        distances=PhraseTable.from_pairs(f.distances["spoken"]),
+        plan=parse_plan_wording(f.plan),
+        route=RouteWording.from_toml(f.route),
+        _lookup=_build_lookup(actions, phrases, dict(f.synonyms)),
     )
 
 
@@ -186,6 +307,4 @@ def load_profile(name: str = DEFAULT_PROFILE) -> Profile:
 
 def with_switches(profile: Profile, **changes: bool | str) -> Profile:
     """A copy of a profile with some switches changed (e.g. the original's defects on)."""
-    from dataclasses import replace
-
-    return replace(profile, switches=replace(profile.switches, **changes))  # type: ignore[arg-type]
+    return replace(profile, switches=msgspec.structs.replace(profile.switches, **changes))

@@ -11,10 +11,10 @@ import zenoh
 
 from common.zenoh_conf import (
     DEFAULT_ROUTER,
+    ZenohConfigError,
+    ZenohOptions,
     add_zenoh_arguments,
     connect_endpoints,
-    router_of,
-    session_config,
     zenoh_message,
 )
 from services.ops import router
@@ -24,6 +24,14 @@ def _args(*argv: str) -> argparse.Namespace:
     parser = argparse.ArgumentParser()
     add_zenoh_arguments(parser)
     return parser.parse_args(list(argv))
+
+
+def session_config(args: argparse.Namespace) -> zenoh.Config:
+    return ZenohOptions.from_args(args).config()
+
+
+def router_of(args: argparse.Namespace) -> str:
+    return ZenohOptions.from_args(args).where()
 
 
 def _get(conf: zenoh.Config, key: str) -> object:
@@ -46,7 +54,7 @@ def test_no_flags_is_a_client_of_the_local_router() -> None:
 
 
 def test_router_alone() -> None:
-    conf = session_config(_args("--router", "tcp/10.0.0.1:7447"))
+    conf = session_config(_args("--router", "10.0.0.1:7447"))
     assert _get(conf, "connect/endpoints") == ["tcp/10.0.0.1:7447"]
 
 
@@ -103,28 +111,26 @@ def test_zenoh_messages_lose_their_rust_location() -> None:
     assert zenoh_message(Exception(raw)) == "Can not listen: in use (os error 98)"
 
 
-def _router_args(*argv: str) -> argparse.Namespace:
+def _router(*argv: str) -> tuple[zenoh.Config, list[str]]:
     parser = argparse.ArgumentParser()
     router.add_arguments(parser)
-    return parser.parse_args(list(argv))
+    args = parser.parse_args(list(argv))
+    return router.configure(args.listen, args.connect, args.config)
 
 
 def test_the_router_from_flags_or_from_a_file(tmp_path: Path) -> None:
-    plain = router.configure(_router_args())
-    assert _get(plain, "mode") == "router" and _get(plain, "listen/endpoints") == [DEFAULT_ROUTER]
+    plain, listening = _router()
+    assert _get(plain, "mode") == "router" and listening == [DEFAULT_ROUTER]
     path = _file(tmp_path, '{listen: {endpoints: ["tls/0.0.0.0:7447"]}}')
-    conf = router.configure(_router_args("--config", path))
-    assert _get(conf, "mode") == "router"
-    assert _get(conf, "listen/endpoints") == ["tls/0.0.0.0:7447"]
-    conf = router.configure(_router_args("--config", path, "--listen", "tls/127.0.0.1:8000",
-                                         "--connect", "tls/other:7447"))  # fmt: skip
-    assert _get(conf, "listen/endpoints") == ["tls/127.0.0.1:8000"]
+    conf, listening = _router("--config", path)
+    assert _get(conf, "mode") == "router" and listening == ["tls/0.0.0.0:7447"]
+    conf, listening = _router("--config", path, "--listen", "tls/127.0.0.1:8000",
+                              "--connect", "tls/other:7447")  # fmt: skip
+    assert listening == ["tls/127.0.0.1:8000"] == _get(conf, "listen/endpoints")
     assert _get(conf, "connect/endpoints") == ["tls/other:7447"]
 
 
-def test_a_client_file_does_not_start_a_router(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_a_client_file_does_not_start_a_router(tmp_path: Path) -> None:
     path = _file(tmp_path, '{mode: "client"}')
-    assert router.main(_router_args("--config", path)) == 2
-    assert "mode is 'client'; a router needs 'router'" in capsys.readouterr().err
+    with pytest.raises(ZenohConfigError, match="mode is 'client'; a router needs 'router'"):
+        _router("--config", path)

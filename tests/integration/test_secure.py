@@ -17,6 +17,7 @@ from typing import Any
 import pytest
 import zenoh
 
+from common.exit_codes import TIMEOUT
 from services.ops.launch import Processes, free_port
 from services.ops.roles import load_roles
 from services.ops.secrets import ensure_secrets
@@ -92,11 +93,17 @@ def test_the_services_run_a_mission_from_their_role_configs(secured: Any) -> Non
     until(lambda: "mission done" in processes.log("controller"), "the mission", deadline_s=120)
     until(lambda: "revision 2" in processes.log("spatial_model"), "the learner learns")
     assert "carrying on" not in processes.log("controller")  # it always had the model it asked for
-    assert "(config " in processes.log("sim")
     asked = _ask("--config", str(deployment.configs["companion"]), *common)
     assert asked.returncode == 0 and "why: I " in asked.stdout, asked.stderr
     refused = _ask("--config", str(deployment.configs["ops"]), *common, "--timeout", "1")
-    assert refused.returncode == 2 and "no Why service answered" in refused.stderr
+    assert refused.returncode == TIMEOUT and not refused.stdout  # it sees Why, may not ask
+    doctor = subprocess.run([*WHYNAV, "doctor", "--config", str(deployment.configs["ops"]),
+                             *common, "--json"], capture_output=True, text=True, timeout=60,
+                            check=False)  # fmt: skip
+    found = json.loads(doctor.stdout)
+    assert found["reachable"] and found["router"] == deployment.endpoint, found
+    assert all(found["services"][name]["alive"] for name in ("sim", "controller", "why"))
+    assert found["services"]["sim"]["version"], found  # sim/info: the ops role may ask it
 
 
 def _ask(*args: str) -> subprocess.CompletedProcess[str]:
@@ -261,7 +268,7 @@ def _publications(probes: dict[str, ProbeProcess]) -> None:
 
 # --- queries and queryables -----------------------------------------------------------------
 
-QUERYABLES = {"sim": ["sim/act", "sim/reset", "sim/world"],
+QUERYABLES = {"sim": ["sim/act", "sim/reset", "sim/world", "sim/info"],
               "controller": ["controller/decisions", "controller/evaluate"],
               "spatial_model": ["spatial_model/model"], "why": ["why/explain"]}  # fmt: skip
 IMPOSTOR_QUERYABLES = {"sim": "controller/decisions", "controller": "why/explain",
@@ -272,7 +279,7 @@ QUERIES_ALLOWED = {"controller": ["sim/act", "sim/reset"],
                    "spatial_model": ["controller/decisions"],
                    "why": ["spatial_model/model", "controller/evaluate"],
                    "dashboard": ["why/explain", "sim/world", "spatial_model/model"],
-                   "companion": ["why/explain"]}  # fmt: skip
+                   "companion": ["why/explain"], "ops": ["sim/info"]}  # fmt: skip
 QUERIES_DENIED = {"sim": ["why/explain"], "controller": ["why/explain"],
                   "spatial_model": ["sim/act"], "why": ["sim/reset"], "dashboard": ["sim/act"],
                   "companion": ["sim/act", "sim/reset"], "ops": ["sim/world"]}  # fmt: skip

@@ -3,12 +3,12 @@ from outside client processes, hostile requests, and a Why service that dies mid
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
+import os
+import re
 import signal
 import subprocess
-import time
 from pathlib import Path
 from typing import Any
 
@@ -16,12 +16,15 @@ import msgspec
 import pytest
 import zenoh
 
+from common.exit_codes import IN_USE
 from common.keys import Keys
 from common.records import DecisionRecord, ExplainRequest, Explanation
-from common.service import MAX_PAYLOAD, open_session
+from common.requests import MAX_PAYLOAD
+from common.shell import open_client
 from common.zenoh_conf import client_config
-from services.ops.deploy import _alive, down_folder, up
+from services.ops.deploy import running
 from services.ops.launch import free_port
+from services.ops.stack import StackOptions
 from services.sim.world import default_world
 from tests.commands import WHYNAV
 from tests.integration.test_controller_service import Listener, ask
@@ -29,32 +32,28 @@ from tests.integration.test_controller_service import Listener, ask
 REPO = Path(__file__).resolve().parents[2]
 
 
-def stack_args(robot: str, **changes: Any) -> argparse.Namespace:
-    base = {"port": free_port(), "router": None, "world": None, "targets": "default",
-            "robot": robot, "seed": 1, "first": None, "only": None, "realtime": False}  # fmt: skip
-    return argparse.Namespace(**(base | changes))
+def stack_options(robot: str, **changes: Any) -> StackOptions:
+    return StackOptions(port=free_port(), robot=robot, **changes)
 
 
 @pytest.fixture(scope="module")
 def system(tmp_path_factory: pytest.TempPathFactory) -> Any:
     folder = tmp_path_factory.mktemp("system")
-    args = stack_args("system")
+    options = stack_options("system")
     held: dict[str, Any] = {}
 
     def watch(endpoint: str) -> None:
-        held["session"] = open_session(client_config(endpoint))
-        held["listener"] = Listener(held["session"], Keys(args.robot))
+        held["session"] = open_client(client_config(endpoint), endpoint)
+        held["listener"] = Listener(held["session"], Keys(options.robot))
 
-    status, endpoint, folder = up(args, folder, ready=watch)
-    assert status == 0
-    try:
-        assert held["listener"].done.wait(600)
-        time.sleep(0.5)
-        yield held["session"], Keys(args.robot), held["listener"], endpoint, folder
-    finally:
-        held["listener"].close()
-        held["session"].close()
-        down_folder(folder)
+    with running(options, folder, before_controller=watch) as stack:
+        try:
+            assert held["listener"].done.wait(600)
+            held["listener"].wait_explained(held["session"], Keys(options.robot))
+            yield held["session"], Keys(options.robot), held["listener"], stack.endpoint, stack
+        finally:
+            held["listener"].close()
+            held["session"].close()
 
 
 def explain_query(session: zenoh.Session, keys: Keys, params: str = "",
@@ -155,50 +154,37 @@ def test_hostile_requests_get_errors_and_the_service_keeps_answering(system: Any
         assert ok and good["answers"]["why"]
 
 
-def test_a_why_service_killed_mid_run_still_explains_every_decision(tmp_path: Path) -> None:
+def test_a_why_service_killed_mid_run_is_restarted_and_explains_every_decision(
+    tmp_path: Path,
+) -> None:
     far = tmp_path / "targets.txt"  # out of reach: a long run
     far.write_text("100 100\n-50 40\n")
-    args = stack_args("restart", targets=str(far))
+    options = stack_options("restart", targets=str(far))
     held: dict[str, Any] = {}
 
     def watch(endpoint: str) -> None:
-        held["session"] = open_session(client_config(endpoint))
-        held["listener"] = Listener(held["session"], Keys(args.robot))
+        held["session"] = open_client(client_config(endpoint), endpoint)
+        held["listener"] = Listener(held["session"], Keys(options.robot))
 
-    status, endpoint, folder = up(args, tmp_path / "stack", ready=watch)
-    assert status == 0
-    session, listener, keys = held["session"], held["listener"], Keys(args.robot)
-    try:
-        listener.wait_for(40)
-        state = json.loads((folder / "state.json").read_text())
-        pid = state["pids"]["why"]
-        import os
-
-        os.kill(pid, signal.SIGKILL)
-        while _alive(pid):
-            time.sleep(0.05)
-        while len(listener.decisions) < 200:
-            time.sleep(0.05)
-        log = open(folder / "logs" / "why.log", "ab")  # noqa: SIM115
-        command = [*WHYNAV, "why", "--router", endpoint, "--robot",
-                   args.robot]  # fmt: skip
-        why = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+    with running(options, tmp_path / "stack", before_controller=watch) as stack:
+        session, listener, keys = held["session"], held["listener"], Keys(options.robot)
         try:
+            listener.wait_for(40)
+            pid = stack.folder.load()["services"]["why"]["pid"]
+            os.kill(pid, signal.SIGKILL)
+            listener.wait_for(len(listener.decisions) + 200)
             assert listener.done.wait(600)
-            time.sleep(1.0)
             ids = [d.decision for d in listener.decisions]
             assert ids == list(range(1, len(ids) + 1))
+            listener.wait_explained(session, keys)
             for ident in ids:
                 ok, reply = explain_query(session, keys, f"decision={ident};question=why")
                 assert ok, (ident, reply)
+            why = stack.folder.load()["services"]["why"]
+            assert why["restarts"] >= 1 and why["pid"] != pid
         finally:
-            why.terminate()
-            why.wait(10)
-            log.close()
-    finally:
-        listener.close()
-        session.close()
-        down_folder(folder)
+            listener.close()
+            session.close()
 
 
 def script(name: str, *args: str) -> subprocess.CompletedProcess[str]:
@@ -213,10 +199,57 @@ def test_the_deploy_scripts_start_report_and_stop() -> None:
         assert started.returncode == 0, started.stderr
         assert "whynav ask why" in started.stdout
         status = script("status")
-        assert f"runs/up-{port}" in status.stdout and "why running" in status.stdout
+        assert f"runs/up-{port}" in status.stdout
+        assert re.search(r"why\s+running", status.stdout), status.stdout
         again = script("up", "--port", port)
-        assert again.returncode == 1 and "already running" in again.stderr
+        assert again.returncode == IN_USE and "already runs" in again.stderr
     finally:
         stopped = script("down", "--port", port)
     assert stopped.returncode == 0 and "controller" in stopped.stdout
     assert f"runs/up-{port}" not in script("status").stdout
+
+
+def test_plain_answers_through_the_why_service(system: Any) -> None:
+    session, keys, listener, _, _ = system
+    last = listener.decisions[-1].decision
+    ok, reply = explain_query(session, keys, "decision=99999;question=why")
+    assert not ok and reply["error"] == "unknown_decision"
+    assert f"has decisions 1 to {last}" in reply["message"]
+    ok, reply = explain_query(session, keys, "question=what_if;x=500;y=3")
+    assert not ok and reply["error"] == "outside_floor", reply
+    assert "spans x 0 to 48 m and y 0 to 32 m" in reply["message"]
+    assert "{" not in reply["message"]  # the simulator's error, passed on, not nested
+    ok, reply = explain_query(session, keys, "question=what_if;x=10;y=8")  # the mission is over
+    assert not ok and reply["error"] == "no_target" and "nowhere to head" in reply["message"]
+    ok, reply = explain_query(session, keys, "question=what_if;x=10;y=8;target=30,9")
+    assert ok and reply["answers"]["what_if"].startswith("I would")
+    for spelling in ("why-not", "why_not", "WHY-NOT"):
+        ok, reply = explain_query(session, keys, f"decision=3;question={spelling};alternative=STOP")
+        assert ok and [x["action"] for x in reply["answers"]["why_not"]] == ["pause"], spelling
+    ok, reply = explain_query(session, keys, "decision=3;question=why_not;alternative=go straight")
+    assert ok and reply["answers"]["why_not"][0]["action"] == "forward:3"
+    ok, reply = explain_query(session, keys, "decision=3;question=why_not;alternative=moonwalk")
+    assert not ok and "did you mean 'move forward'?" in reply["message"]
+    assert "turn hard left" in reply["message"]  # the phrases it knows
+
+
+def test_doctor_echo_and_keys_against_the_running_system(system: Any) -> None:
+    _, keys, _, endpoint, _ = system
+    flags = ["--router", endpoint, "--robot", keys.robot]
+    doctor = subprocess.run([*WHYNAV, "doctor", *flags, "--json"], capture_output=True,
+                            text=True, timeout=60, check=False)  # fmt: skip
+    assert doctor.returncode == 0, doctor.stdout + doctor.stderr
+    found = json.loads(doctor.stdout)
+    assert found["reachable"] and set(found["services"]) >= {"sim", "controller", "why",
+                                                            "spatial_model"}  # fmt: skip
+    assert all(s["alive"] and s["version"] for s in found["services"].values())
+    echo = subprocess.run(
+        [*WHYNAV, "echo", "controller/decisions?id=2", "--get", "--no-scan", *flags],
+        capture_output=True, text=True, timeout=60, check=False,
+    )  # fmt: skip
+    record = json.loads(echo.stdout)
+    assert echo.returncode == 0 and record["type"] == "decision_record" and record["decision"] == 2
+    assert "scan" not in record
+    listed = subprocess.run([*WHYNAV, "keys", "--robot", keys.robot], capture_output=True,
+                            text=True, timeout=60, check=False)  # fmt: skip
+    assert f"whynav/{keys.robot}/why/explain" in listed.stdout and "queryable" in listed.stdout

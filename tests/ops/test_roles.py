@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 import zenoh
 
+from common.keys import SERVICES, key_table
 from services.ops.roles import FLOWS, KINDS, RoleError, access_control, load_roles, parse_roles
 
 
@@ -21,10 +22,10 @@ def test_the_shipped_table_grants_each_role_what_it_needs_and_no_more() -> None:
     assert companion == {"query": ("why/explain",),
                          "sub": ("why/explanation", "controller/task")}  # fmt: skip
     assert {kind: keys for kind, keys in roles["ops"].rights.items() if keys} == {
-        "liveliness": ("alive/*",)
-    }
+        "liveliness": ("alive/*",), "query": ("*/info",)
+    }  # fmt: skip
     assert roles["sim"].rights["queryable"] == ("sim/act", "sim/reset", "sim/world",
-                                                "sim/state", "sim/scan")  # fmt: skip
+                                                "sim/state", "sim/scan", "sim/info")  # fmt: skip
     for role in roles.values():
         assert role.about
         assert role.rights["token"] in ((), (f"alive/{role.name}",)), role.name
@@ -32,6 +33,17 @@ def test_the_shipped_table_grants_each_role_what_it_needs_and_no_more() -> None:
         assert "**" not in " ".join(every_key), role.name
         assert role.rights["queryable"] == () or role.name in ("sim", "controller",
                                                               "spatial_model", "why")  # fmt: skip
+
+
+def test_every_key_of_the_key_table_is_served_by_its_service() -> None:
+    """common/data/keys.toml says who serves and publishes what; the owner has the right."""
+    roles = load_roles()
+    for row in key_table():
+        owners = SERVICES if row.service == "every service" else (row.service,)
+        for owner in owners:
+            key = row.key.replace("<service>", owner)
+            kind = {"publisher": "pub", "queryable": "queryable", "liveliness": "token"}[row.kind]
+            assert key in roles[owner].rights[kind], (owner, kind, key)
 
 
 def test_only_the_sim_answers_actions_and_resets() -> None:
