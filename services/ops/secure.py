@@ -41,7 +41,7 @@ class SecureDeployment:
     secrets: Secrets
 
 
-def endpoint(host: str, port: int) -> str:
+def tls_endpoint(host: str, port: int) -> str:
     """`tls/HOST:PORT`, with an IPv6 address in brackets."""
     if not 0 < port < 65536:
         raise ValueError(f"port {port}: must be 1-65535")
@@ -147,7 +147,7 @@ def prepare(
     if listen_host not in ("0.0.0.0", "::"):
         names.append(listen_host)
     secrets = ensure_secrets(folder, list(roles), names, tell)
-    listen, connect = endpoint(listen_host, port), endpoint(connect_host, port)
+    listen, connect = tls_endpoint(listen_host, port), tls_endpoint(connect_host, port)
     router_path = folder / "router.json5"
     _write_if_changed(
         router_path,

@@ -12,7 +12,7 @@ import zenoh
 from cryptography import x509
 
 from services.ops.cli import main as whynav
-from services.ops.secure import endpoint, prepare, read_settings
+from services.ops.secure import prepare, read_settings, tls_endpoint
 
 
 def test_every_role_gets_a_complete_client_file(tmp_path: Path) -> None:
@@ -71,10 +71,10 @@ def test_across_machines_the_router_is_reached_by_its_name(tmp_path: Path) -> No
 
 
 def test_endpoints() -> None:
-    assert endpoint("::1", 7447) == "tls/[::1]:7447"
-    assert endpoint("localhost", 1) == "tls/localhost:1"
+    assert tls_endpoint("::1", 7447) == "tls/[::1]:7447"
+    assert tls_endpoint("localhost", 1) == "tls/localhost:1"
     with pytest.raises(ValueError, match="port 0"):
-        endpoint("localhost", 0)
+        tls_endpoint("localhost", 0)
 
 
 def test_the_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
