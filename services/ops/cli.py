@@ -36,6 +36,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
     "why": ("services.why.service", "the Why explanation service"),
     "router": ("services.ops.router", "the Zenoh router the services join"),
+    "secure": (
+        "services.ops.secure",
+        "make the certificates, passwords and Zenoh configs of a secured deployment",
+    ),
     "supervise": ("services.ops.supervisor", "run a deployment's processes (used by up)"),
 }
 

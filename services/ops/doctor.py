@@ -12,7 +12,7 @@ import zenoh
 from common.exit_codes import NO_ROUTER, NO_SERVICE, OK
 from common.keys import SERVICES, Keys
 from common.shell import NoRouter, no_router_message, open_client, package_version
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,12 +28,15 @@ def check(session: zenoh.Session, keys: Keys) -> dict[str, dict[str, object]]:
         if reply.ok is not None
     }
     infos: dict[str, dict[str, object]] = {}
-    for reply in session.get(f"{keys.prefix}/*/info", timeout=3.0,
-                             consolidation=zenoh.ConsolidationMode.NONE,
-                             target=zenoh.QueryTarget.ALL):  # fmt: skip
-        if reply.ok is not None:
-            info = json.loads(reply.ok.payload.to_bytes())
-            infos[str(info.get("service"))] = info
+    # one exact key per service, all asked at once: behind an access-controlled router a
+    # query reaches a queryable only when its key lies within what that queryable may serve,
+    # which `*/info` does not
+    pending = [session.get(keys.info(name), timeout=3.0) for name in sorted({*SERVICES, *alive})]
+    for replies in pending:
+        for reply in replies:
+            if reply.ok is not None:
+                info = json.loads(reply.ok.payload.to_bytes())
+                infos[str(info.get("service"))] = info
     found: dict[str, dict[str, object]] = {}
     for name in sorted({*SERVICES, *alive, *infos}):
         info = infos.get(name, {})
@@ -49,25 +52,26 @@ def check(session: zenoh.Session, keys: Keys) -> dict[str, dict[str, object]]:
 
 
 def main(args: argparse.Namespace) -> int:
+    options = ZenohOptions.from_args(args)
     keys = Keys(args.robot)
     mine = package_version("whynav")
     try:
-        session = open_client(client_config(args.router), args.router)
+        session = open_client(options.config(), options.router)
     except NoRouter:
         if args.json:
-            print(json.dumps({"router": args.router, "reachable": False}))
+            print(json.dumps({"router": options.router, "reachable": False}))
         else:
-            print(f"router  {args.router}: not reachable\n  {no_router_message(args.router)}")
+            print(f"router  {options.router}: not reachable\n  {no_router_message(options.router)}")
         return NO_ROUTER
     try:
         found = check(session, keys)
     finally:
         session.close()
     if args.json:
-        print(json.dumps({"router": args.router, "reachable": True, "robot": args.robot,
+        print(json.dumps({"router": options.router, "reachable": True, "robot": args.robot,
                           "version": mine, "services": found}))  # fmt: skip
     else:
-        print(f"router  {args.router}: reachable (this whynav: {mine})")
+        print(f"router  {options.router}: reachable (this whynav: {mine})")
         for name, info in found.items():
             if info["alive"]:
                 other = info["version"] not in (None, mine)

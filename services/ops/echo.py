@@ -23,7 +23,7 @@ from common.records import (
 )
 from common.shell import Inbox, NoRouter, no_router_message, open_client
 from common.units import positive
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 
 #: Every tagged record whynav publishes; msgspec tells them apart by their "type" tag.
 AnyRecord = (
@@ -73,12 +73,13 @@ def as_json(payload: bytes, no_scan: bool = False) -> bytes:
 
 
 def main(args: argparse.Namespace) -> int:
+    options = ZenohOptions.from_args(args)
     keys = Keys(args.robot)
     key = keys.full(args.key)
     try:
-        session = open_client(client_config(args.router), args.router)
+        session = open_client(options.config(), options.router)
     except NoRouter:
-        print(f"whynav echo: {no_router_message(args.router)}", file=sys.stderr)
+        print(f"whynav echo: {no_router_message(options.router)}", file=sys.stderr)
         return NO_ROUTER
     out = sys.stdout.buffer
     try:

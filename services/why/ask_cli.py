@@ -16,7 +16,7 @@ from common.keys import Keys
 from common.records import ErrorReply, Explanation, canonical_question
 from common.shell import Inbox, NoRouter, no_router_message, open_client
 from common.units import angle, finite
-from common.zenoh_conf import add_zenoh_arguments, client_config
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.why.profile import PROFILES
 
 #: What `ask` accepts (both spellings of the hyphenated ones) -> the query's question.
@@ -159,6 +159,7 @@ def lines_of(e: Explanation, question: str, alternative: str | None = None) -> I
 
 
 def main(args: argparse.Namespace) -> int:
+    options = ZenohOptions.from_args(args)
     try:
         question, alternative = question_of(args)
     except AskError as e:
@@ -166,15 +167,15 @@ def main(args: argparse.Namespace) -> int:
         return USAGE
     keys = Keys(args.robot)
     try:
-        session = open_client(client_config(args.router), args.router)
+        session = open_client(options.config(), options.router)
     except NoRouter:
-        print(f"whynav ask: {no_router_message(args.router)}", file=sys.stderr)
+        print(f"whynav ask: {no_router_message(options.router)}", file=sys.stderr)
         return NO_ROUTER
     try:
         if not _why_is_there(session, keys, args.timeout):
             print(
                 f"whynav ask: the Why service is not running (no {keys.alive('why')} at "
-                f"{args.router}); start everything with deploy/up.sh, or check --robot",
+                f"{options.router}); start everything with deploy/up.sh, or check --robot",
                 file=sys.stderr,
             )
             return NO_SERVICE
@@ -188,11 +189,16 @@ def main(args: argparse.Namespace) -> int:
 
 
 def _why_is_there(session: zenoh.Session, keys: Keys, timeout: float) -> bool:
-    """Wait (up to `timeout` s) for the Why service's liveliness token."""
+    """Wait (up to `timeout` s) for the Why service: its liveliness token, or, for a role
+    that may ask but not see tokens (a secured deployment's companion), any answer at all
+    to a question about the latest decision."""
     deadline = time.monotonic() + timeout
+    probe = f"{keys.why_explain}?decision=latest;question=why;format=json"
     while True:
         replies = session.liveliness().get(keys.alive("why"), timeout=min(1.0, timeout))
         if any(reply.ok is not None for reply in replies):
+            return True
+        if any(True for _ in session.get(probe, timeout=min(1.0, timeout))):
             return True
         if time.monotonic() >= deadline:
             return False
