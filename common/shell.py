@@ -59,14 +59,15 @@ class NoRouter(ConnectionError):
     """No Zenoh router answered at the endpoint."""
 
 
-def quiet_zenoh_logs() -> None:
-    """Keep the logging of Zenoh's Rust core at warnings unless RUST_LOG says otherwise."""
-    zenoh.init_log_from_env_or("warn")
+def quiet_zenoh_logs(level: str = "warn") -> None:
+    """Keep the logging of Zenoh's Rust core at `level` unless RUST_LOG says otherwise (the
+    services keep its warnings in their logs; a person's commands only its errors)."""
+    zenoh.init_log_from_env_or(level)
 
 
-def open_client(config: zenoh.Config, router: str) -> zenoh.Session:
+def open_client(config: zenoh.Config, router: str, *, logs: str = "warn") -> zenoh.Session:
     """A session, or NoRouter with a message a person can act on."""
-    quiet_zenoh_logs()
+    quiet_zenoh_logs(logs)
     try:
         return zenoh.open(config)
     except zenoh.ZError as e:
@@ -78,7 +79,9 @@ def open_client(config: zenoh.Config, router: str) -> zenoh.Session:
 def no_router_message(router: str) -> str:
     port = router.rpartition(":")[2]
     hint = f"deploy/up.sh --port {port}" if port.isdigit() else "deploy/up.sh"
-    return f"no whynav router at {router}: start one with {hint} (or give --router ENDPOINT)"
+    secured = f"runs/up-{port}/secure/companion.json5" if port.isdigit() else "ROLE.json5"
+    return (f"no whynav router at {router}: start one with {hint} (or give --router "
+            f"ENDPOINT; a secured one needs --config {secured})")  # fmt: skip
 
 
 def to_request(query: zenoh.Query) -> Request:

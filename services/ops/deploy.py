@@ -22,6 +22,7 @@ from common.keys import DEFAULT_ROBOT
 from common.units import positive
 from common.zenoh_conf import DEFAULT_PORT, _endpoint_argument, robot_name
 from services.controller.profile import PROFILES as CONTROLLER_PROFILES
+from services.ops.secure import SecureDeployment, prepare
 from services.ops.stack import (
     RUNS,
     SERVICES,
@@ -120,6 +121,11 @@ def add_up_arguments(parser: argparse.ArgumentParser) -> None:
         help="how explanations are worded (default: %(default)s)",
     )
     parser.add_argument(
+        "--secure", action="store_true",
+        help="TLS with mutual authentication, a password per role and access control "
+        "(docs/security.md); secrets are made on first use under runs/up-PORT/secure/",
+    )  # fmt: skip
+    parser.add_argument(
         "--resume",
         nargs="?",
         const="latest",
@@ -142,6 +148,7 @@ def options_from(args: argparse.Namespace) -> StackOptions:
         profile=args.profile,
         why_profile=args.why_profile,
         resume=args.resume,
+        secure=args.secure,
     )
 
 
@@ -157,10 +164,15 @@ class Stack:
     run: str
     resumed: bool
     supervisor: subprocess.Popen[bytes]
+    secure: SecureDeployment | None = None
 
     @property
     def endpoint(self) -> str:
-        return self.options.endpoint
+        return self.secure.endpoint if self.secure is not None else self.options.endpoint
+
+    def config_of(self, role: str) -> Path | None:
+        """A role's client configuration (secured deployments only)."""
+        return self.secure.configs[role] if self.secure is not None else None
 
     @property
     def run_folder(self) -> Path:
@@ -243,8 +255,9 @@ def start(options: StackOptions, path: Path, *, owned: bool = False) -> Stack:
             f"--port (or --port 0 for any free one)",
             IN_USE,
         )
+    secured = _secure(options, path)
     run, resumed = _pick_run(folder, options.resume)
-    plan = make_plan(options, run, folder.run_folder(run))
+    plan = make_plan(options, run, folder.run_folder(run), secured)
     folder.path.mkdir(parents=True, exist_ok=True)
     folder.plan_file.write_bytes(msgspec.json.encode(plan))
     folder.state = {"endpoint": plan.endpoint, "robot": plan.robot, "port": options.port,
@@ -256,7 +269,21 @@ def start(options: StackOptions, path: Path, *, owned: bool = False) -> Stack:
         args, path / "supervisor.log", stdin=subprocess.PIPE if owned else subprocess.DEVNULL
     )
     folder.save(supervisor={"pid": supervisor.pid, "started": time.time()})
-    return Stack(folder, options, run, resumed, supervisor)
+    return Stack(folder, options, run, resumed, supervisor, secured)
+
+
+def _secure(options: StackOptions, path: Path) -> SecureDeployment | None:
+    """The secrets and role configs of a secured deployment (made on first use)."""
+    if not options.secure:
+        return None
+    if options.router is not None:
+        raise StackError("--secure starts its own TLS router; it cannot join --router (see "
+                         "docs/security.md for a deployment across machines)", USAGE)  # fmt: skip
+    try:
+        return prepare(path / "secure", options.port, robots=[options.robot],
+                       say=lambda line: print(line, file=sys.stderr))  # fmt: skip
+    except (OSError, ValueError) as e:
+        raise StackError(f"cannot prepare the secured deployment: {e}", USAGE) from None
 
 
 def _pick_run(folder: Folder, resume: str | None) -> tuple[str, bool]:
@@ -279,17 +306,17 @@ def running(
     options: StackOptions,
     path: Path,
     *,
-    before_controller: Callable[[str], None] | None = None,
+    before_controller: Callable[[Stack], None] | None = None,
     timeout: float = READY_TIMEOUT,
 ) -> Iterator[Stack]:
     """A whole deployment for the length of a `with` block, stopped however the block ends.
-    `before_controller(endpoint)` runs once everything else is up: subscribe there to miss
+    `before_controller(stack)` runs once everything else is up: subscribe there to miss
     nothing of the mission."""
     stack = start(options, path, owned=True)
     try:
         stack.wait_for("gate", timeout)
         if before_controller is not None:
-            before_controller(stack.endpoint)
+            before_controller(stack)
         stack.open_gate()
         stack.wait_for("ready", timeout)
         yield stack
@@ -311,8 +338,9 @@ def interrupt_on_sigterm() -> None:
 # ----------------------------------------------------------------------------- the commands
 
 
-def how_to_ask(endpoint: str, robot: str) -> str:
-    flags = f"--router {endpoint}" + (f" --robot {robot}" if robot != DEFAULT_ROBOT else "")
+def how_to_ask(endpoint: str, robot: str, config: Path | None = None) -> str:
+    joining = f"--config {config}" if config is not None else f"--router {endpoint}"
+    flags = joining + (f" --robot {robot}" if robot != DEFAULT_ROBOT else "")
     return "\n".join(
         [
             f"  .venv/bin/whynav ask why {flags}",
@@ -396,10 +424,17 @@ def main_up(args: argparse.Namespace) -> int:
         if stack is not None:
             stack.stop()
         return INTERRUPTED
-    print(f"whynav is up: router {options.endpoint}, robot {options.robot}")
-    if options.router is None:
-        print("  the router listens on loopback only, without authentication")
-    print("ask from another terminal:\n" + how_to_ask(options.endpoint, options.robot))
+    endpoint = stack.endpoint
+    print(f"whynav is up: router {endpoint}, robot {options.robot}")
+    if stack.secure is not None:
+        companion = stack.secure.configs["companion"]
+        print(f"  secured: TLS with mutual authentication, passwords and access control; a "
+              f"person's app connects with {companion}")  # fmt: skip
+        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot, companion))
+    else:
+        if options.router is None:
+            print("  the router listens on loopback only, without authentication")
+        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot))
     print(f"status: deploy/status.sh    stop: deploy/down.sh {_down_flags(options)}")
     return OK
 

@@ -56,7 +56,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     mine = package_version("whynav")
     try:
-        session = open_client(options.config(), options.router)
+        session = open_client(options.config(), options.router, logs="error")
     except NoRouter:
         if args.json:
             print(json.dumps({"router": options.router, "reachable": False}))

@@ -77,7 +77,7 @@ def main(args: argparse.Namespace) -> int:
     keys = Keys(args.robot)
     key = keys.full(args.key)
     try:
-        session = open_client(options.config(), options.router)
+        session = open_client(options.config(), options.router, logs="error")
     except NoRouter:
         print(f"whynav echo: {no_router_message(options.router)}", file=sys.stderr)
         return NO_ROUTER

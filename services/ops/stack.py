@@ -20,6 +20,7 @@ import msgspec
 
 from common.keys import DEFAULT_ROBOT
 from common.zenoh_conf import DEFAULT_PORT
+from services.ops.secure import SecureDeployment
 
 RUNS = Path("runs")
 #: The services of a deployment, in starting order; the controller comes last so that
@@ -53,6 +54,8 @@ class StackOptions:
     why_profile: str = "paper"
     #: None: a new run; "latest" or a run id: carry that run on.
     resume: str | None = None
+    #: TLS, passwords and access control (services/ops/secure.py).
+    secure: bool = False
 
     @property
     def endpoint(self) -> str:
@@ -73,30 +76,45 @@ class Plan(msgspec.Struct, kw_only=True):
     run_folder: str
     #: name -> arguments after `whynav`, in starting order (router first when owned).
     commands: dict[str, list[str]]
+    #: The `ops` role's client configuration, for the supervisor's own session (secured).
+    ops_config: str | None = None
 
 
-def make_plan(options: StackOptions, run: str, run_folder: Path) -> Plan:
-    endpoint = options.endpoint
-    common = ["--router", endpoint, "--robot", options.robot]
+def make_plan(
+    options: StackOptions, run: str, run_folder: Path, secure: SecureDeployment | None = None
+) -> Plan:
+    """The processes of a deployment; secured, each service joins with its role's config."""
+    endpoint = secure.endpoint if secure is not None else options.endpoint
+
+    def joining(role: str) -> list[str]:
+        if secure is None:
+            return ["--router", endpoint, "--robot", options.robot]
+        return ["--config", str(secure.configs[role]), "--robot", options.robot]
+
     world = ["--world", options.world] if options.world else []
     pace = ["--speed", str(options.speed)] if options.speed else []
     every = {
-        "sim": ["sim", *common, *world, *pace],
-        "spatial_model": ["spatial-model", *common, "--run-dir", str(run_folder / "model")],
-        "why": ["why", *common, "--profile", options.why_profile, "--run-dir",
+        "sim": ["sim", *joining("sim"), *world, *pace],
+        "spatial_model": ["spatial-model", *joining("spatial_model"), "--run-dir",
+                          str(run_folder / "model")],
+        "why": ["why", *joining("why"), "--profile", options.why_profile, "--run-dir",
                 str(run_folder / "why")],
-        "controller": ["controller", *common, "--targets", options.targets, "--seed",
-                       str(options.seed), "--run-dir", str(run_folder / "controller"),
+        "controller": ["controller", *joining("controller"), "--targets", options.targets,
+                       "--seed", str(options.seed), "--run-dir", str(run_folder / "controller"),
                        "--run", run, "--linger", "--profile", options.profile,
                        *(["--first", str(options.first)] if options.first else [])],
     }  # fmt: skip
     commands: dict[str, list[str]] = {}
     if options.router is None:
-        commands["router"] = ["router", "--listen", endpoint]
+        if secure is not None:
+            commands["router"] = ["router", "--config", str(secure.router_config)]
+        else:
+            commands["router"] = ["router", "--listen", endpoint]
     for name in options.services:
         commands[name] = every[name]
+    ops = str(secure.configs["ops"]) if secure is not None else None
     return Plan(endpoint=endpoint, robot=options.robot, own_router=options.router is None,
-                run=run, run_folder=str(run_folder), commands=commands)  # fmt: skip
+                run=run, run_folder=str(run_folder), commands=commands, ops_config=ops)  # fmt: skip
 
 
 def deployment_folder(options: StackOptions) -> Path:

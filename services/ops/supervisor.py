@@ -24,7 +24,7 @@ import zenoh
 from common.exit_codes import FAILED, OK, USAGE
 from common.keys import Keys
 from common.shell import NoRouter, configure_logging, open_client
-from common.zenoh_conf import client_config
+from common.zenoh_conf import ZenohOptions
 from services.ops.stack import STOP_ORDER, Folder, Plan, log_tail, spawn, stop_pid, wait_for_port
 
 log = logging.getLogger("whynav.supervisor")
@@ -165,8 +165,11 @@ class Supervisor:
     def _open_session(self) -> None:
         if self.session is not None:
             return
+        options = ZenohOptions(router=self.plan.endpoint,
+                               config_file=Path(self.plan.ops_config) if self.plan.ops_config
+                               else None)  # fmt: skip
         try:
-            self.session = open_client(client_config(self.plan.endpoint), self.plan.endpoint)
+            self.session = open_client(options.config(), self.plan.endpoint)
         except NoRouter:
             raise StartFailed(f"no router answers at {self.plan.endpoint}") from None
 

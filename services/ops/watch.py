@@ -12,7 +12,7 @@ import zenoh
 
 from common.keys import Keys
 from common.shell import Inbox, open_client
-from common.zenoh_conf import client_config
+from common.zenoh_conf import ZenohOptions
 from services.ops.deploy import Stack, running
 from services.ops.stack import StackOptions
 
@@ -23,9 +23,11 @@ CAPACITY = 200_000
 class Watch:
     """Subscriptions of one client session, handed over as (kind, payload) pairs."""
 
-    def __init__(self, endpoint: str, robot: str, topics: dict[str, str]) -> None:
+    def __init__(self, endpoint: str, robot: str, topics: dict[str, str],
+                 config: Path | None = None) -> None:  # fmt: skip
         keys = Keys(robot)
-        self.session = open_client(client_config(endpoint), endpoint)
+        options = ZenohOptions(router=endpoint, config_file=config)
+        self.session = open_client(options.config(), endpoint)
         self.inbox: Inbox[tuple[str, bytes]] = Inbox("watch", CAPACITY)
         self._subscribers = [
             self.session.declare_subscriber(keys.full(key), self._offer(kind))
@@ -55,8 +57,8 @@ def watched(options: StackOptions, folder: Path,
     that was subscribed before the controller started."""
     held: list[Watch] = []
 
-    def subscribe(endpoint: str) -> None:
-        held.append(Watch(endpoint, options.robot, topics))
+    def subscribe(stack: Stack) -> None:  # secured: as the live view's role
+        held.append(Watch(stack.endpoint, options.robot, topics, stack.config_of("dashboard")))
 
     try:
         with running(options, folder, before_controller=subscribe) as stack:

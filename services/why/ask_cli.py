@@ -167,7 +167,7 @@ def main(args: argparse.Namespace) -> int:
         return USAGE
     keys = Keys(args.robot)
     try:
-        session = open_client(options.config(), options.router)
+        session = open_client(options.config(), options.router, logs="error")
     except NoRouter:
         print(f"whynav ask: {no_router_message(options.router)}", file=sys.stderr)
         return NO_ROUTER

@@ -8,16 +8,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import msgspec
 import pytest
 
 from common.keys import Keys
-from common.records import DecisionRecord, Explanation, SpatialModel, TaskEvent
+from common.records import DecisionRecord, Explanation, SpatialModel, TaskEvent, TaskPage
 from common.shell import open_client
-from common.zenoh_conf import client_config
-from services.ops.deploy import running
+from common.zenoh_conf import ZenohOptions, client_config
+from services.ops.deploy import Stack, running
 from services.ops.stack import StackOptions, free_port
 from tests.integration.test_controller_service import Listener, ask
 
@@ -28,7 +29,8 @@ def mission(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, Key
     options = StackOptions(port=free_port(), robot="forged", first=9, speed=6.0)
     held: dict[str, Any] = {}
 
-    def watch(endpoint: str) -> None:
+    def watch(stack: Stack) -> None:
+        endpoint = stack.endpoint
         held["session"] = open_client(client_config(endpoint), endpoint)
         held["listener"] = Listener(held["session"], Keys(options.robot))
 
@@ -118,3 +120,60 @@ def test_a_forged_copy_of_the_next_decision_is_settled_by_the_log(mission: Any) 
             break
         assert time.monotonic() < deadline, got
         time.sleep(0.1)  # polling the answer until the log has settled it
+
+
+def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_nothing(
+    tmp_path: Path,
+) -> None:
+    """Under --secure: the mission runs; the companion (a person's app) asks and hears
+    explanations, and cannot drive, reset, forge records or stand in for a service."""
+    options = StackOptions(port=free_port(), robot="secured", first=4, secure=True)
+    keys = Keys(options.robot)
+    with running(options, tmp_path / "stack") as stack:
+
+        def session_of(role: str) -> Any:
+            config = stack.config_of(role)
+            assert config is not None
+            return open_client(ZenohOptions(router=stack.endpoint, config_file=config).config(),
+                               stack.endpoint)  # fmt: skip
+
+        companion, watcher = session_of("companion"), session_of("dashboard")
+        try:
+            heard: list[bytes] = []
+            hear = companion.declare_subscriber(keys.why_explanation,
+                                                lambda s: heard.append(b"x"))  # fmt: skip
+            impostor = companion.declare_queryable(keys.why_explain)
+            token = companion.liveliness().declare_token(keys.alive("why"))
+            assert not ask(companion, f"{keys.sim_act}?action=forward:3")  # denied: no reply
+            assert not ask(companion, f"{keys.sim_reset}?x=5;y=5")
+            forged = DecisionRecord(decision=1, tier="tier3", chosen="pause",
+                                    candidates=["pause"], run="forged-run")  # fmt: skip
+            companion.put(keys.controller_decision, msgspec.msgpack.encode(forged))
+            deadline = time.monotonic() + 300
+            while True:  # the mission goes on and is explained: the companion hears it
+                replies = ask(companion, f"{keys.why_explain}?decision=latest;question=why")
+                if replies and replies[0][0] and heard:
+                    break
+                assert time.monotonic() < deadline, "the companion never got an answer"
+                time.sleep(0.2)  # polling the answer
+            while impostor.try_recv() is not None:
+                pass  # a session hears its own queries: those are not another's
+            [(ok, _)] = ask(watcher, f"{keys.why_explain}?decision=latest;question=why")
+            assert ok and impostor.try_recv() is None  # another's query never reached it
+            outcomes: list[str] = []
+            while True:
+                [(ok, data)] = ask(watcher, f"{keys.controller_tasks}?from=0")
+                page = msgspec.msgpack.decode(data, type=TaskPage)
+                outcomes = [e.kind for e in page.events if e.kind in ("reached", "abandoned")]
+                if any(e.kind == "mission_done" for e in page.events):
+                    break
+                assert time.monotonic() < deadline
+                time.sleep(0.5)  # polling the mission's progress
+            [(ok, data)] = ask(watcher, f"{keys.why_explain}?decision=1;question=why")
+            assert ok and msgspec.json.decode(data)["run"] != "forged-run"
+            assert outcomes == ["reached"] * 4
+            for resource in (token, impostor, hear):
+                resource.undeclare()
+        finally:
+            companion.close()
+            watcher.close()

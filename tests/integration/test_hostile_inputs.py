@@ -19,7 +19,7 @@ from common.records import DecisionRecord, Pose
 from common.requests import MAX_MESSAGE
 from common.shell import open_client
 from common.zenoh_conf import client_config
-from services.ops.deploy import running
+from services.ops.deploy import Stack, running
 from services.ops.stack import StackOptions, free_port
 from tests.integration.test_controller_service import Listener, ask
 
@@ -32,7 +32,8 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, Keys,
     options = StackOptions(port=free_port(), robot="hostile", first=3)
     held: dict[str, Any] = {}
 
-    def watch(endpoint: str) -> None:
+    def watch(stack: Stack) -> None:
+        endpoint = stack.endpoint
         held["session"] = open_client(client_config(endpoint), endpoint)
         held["listener"] = Listener(held["session"], Keys(options.robot))
 

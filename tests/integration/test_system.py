@@ -22,7 +22,7 @@ from common.records import DecisionRecord, ExplainRequest, Explanation
 from common.requests import MAX_PAYLOAD
 from common.shell import open_client
 from common.zenoh_conf import client_config
-from services.ops.deploy import running
+from services.ops.deploy import Stack, running
 from services.ops.launch import free_port
 from services.ops.stack import StackOptions
 from services.sim.world import default_world
@@ -42,7 +42,8 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Any:
     options = stack_options("system")
     held: dict[str, Any] = {}
 
-    def watch(endpoint: str) -> None:
+    def watch(stack: Stack) -> None:
+        endpoint = stack.endpoint
         held["session"] = open_client(client_config(endpoint), endpoint)
         held["listener"] = Listener(held["session"], Keys(options.robot))
 
@@ -162,7 +163,8 @@ def test_a_why_service_killed_mid_run_is_restarted_and_explains_every_decision(
     options = stack_options("restart", targets=str(far))
     held: dict[str, Any] = {}
 
-    def watch(endpoint: str) -> None:
+    def watch(stack: Stack) -> None:
+        endpoint = stack.endpoint
         held["session"] = open_client(client_config(endpoint), endpoint)
         held["listener"] = Listener(held["session"], Keys(options.robot))
 
