@@ -66,6 +66,10 @@ class Keys:
         return f"{self.prefix}/controller/run"
 
     @property
+    def controller_occupancy(self) -> str:
+        return f"{self.prefix}/controller/occupancy"
+
+    @property
     def controller_evaluate(self) -> str:
         return f"{self.prefix}/controller/evaluate"
 
@@ -84,6 +88,10 @@ class Keys:
     @property
     def why_explanation(self) -> str:
         return f"{self.prefix}/why/explanation"
+
+    @property
+    def dashboard(self) -> str:
+        return f"{self.prefix}/dashboard"
 
     def alive(self, service: str) -> str:
         return f"{self.prefix}/alive/{service}"

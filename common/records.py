@@ -198,6 +198,20 @@ WhyProfileName = Literal["paper", "semaforr-2021"]
 ReplyFormat = Literal["json", "msgpack", "text"]
 
 
+class OccupancyGrid(Record, tag="occupancy_grid"):
+    """What the robot has seen of the floor (tier 2), as a grid: row-major cells of one byte,
+    0 unknown, 1 free, 2 occupied; cell (i, j) covers x from origin_x + j * resolution and y
+    from origin_y + i * resolution. `revision` counts the updates it has had."""
+
+    origin_x: float
+    origin_y: float
+    resolution: float
+    width: int
+    height: int
+    cells: bytes = b""
+    revision: int = 0
+
+
 class TaskPage(Record, tag="task_page"):
     """One page of the run's task events (`controller/tasks?from=K`), in the order they
     happened; `next` is the index of the next page's first event (None: no more)."""
