@@ -31,8 +31,10 @@ def test_the_shipped_table_grants_each_role_what_it_needs_and_no_more() -> None:
         assert role.rights["token"] in ((), (f"alive/{role.name}",)), role.name
         every_key = [key for keys in role.rights.values() for key in keys]
         assert "**" not in " ".join(every_key), role.name
-        assert role.rights["queryable"] == () or role.name in ("sim", "controller",
-                                                              "spatial_model", "why")  # fmt: skip
+        served = role.rights["queryable"]
+        own_info = served == (f"{role.name}/info",)  # the live view serves its info only
+        assert served == () or own_info or role.name in ("sim", "controller", "spatial_model",
+                                                         "why")  # fmt: skip
 
 
 def test_every_key_of_the_key_table_is_served_by_its_service() -> None:
