@@ -163,8 +163,10 @@ class Inbox(Generic[T]):
 class Shell:
     """One service's Zenoh side; use as `with Shell(...) as shell:` from the main thread."""
 
-    def __init__(self, name: str, options: ZenohOptions, *, config: zenoh.Config | None = None):
+    def __init__(self, name: str, options: ZenohOptions, *, config: zenoh.Config | None = None,
+                 handle_signals: bool = True) -> None:  # fmt: skip
         self.name = name
+        self._handle_signals = handle_signals
         self.options = options
         self.keys = options.keys
         self.stop = threading.Event()
@@ -179,7 +181,7 @@ class Shell:
     # ----------------------------------------------------------------- lifetime
 
     def __enter__(self) -> Shell:
-        if threading.current_thread() is threading.main_thread():
+        if self._handle_signals and threading.current_thread() is threading.main_thread():
             for sig in (signal.SIGINT, signal.SIGTERM):
                 signal.signal(sig, self._on_signal)
         self._session = self._open()

@@ -1,0 +1,79 @@
+"""ModelFeed against a real router: the newest model heard is the one decided with, older and
+broken ones are passed over, and the wait for a reached target's revision is bounded."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import msgspec
+import pytest
+import zenoh
+
+from common.records import Region, SpatialModel
+from common.requests import MSGPACK, Reply
+from common.shell import Shell, answer
+from common.zenoh_conf import ZenohOptions
+from services.controller.model_feed import ModelFeed
+from services.ops.launch import client, router
+
+
+@pytest.fixture
+def shell(tmp_path: Path) -> Iterator[tuple[Shell, zenoh.Session]]:
+    with router(tmp_path) as (endpoint, _), client(endpoint) as other:
+        options = ZenohOptions(router=endpoint, robot="feed")
+        with Shell("controller", options, handle_signals=False) as opened:
+            yield opened, other
+
+
+def model(revision: int) -> bytes:
+    return msgspec.msgpack.encode(SpatialModel(revision=revision,
+                                               regions=[Region(x=1.0, y=1.0, r=1.0)]))  # fmt: skip
+
+
+def wait_until(check: object, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not callable(check) or not check():
+        assert time.monotonic() < deadline
+        time.sleep(0.02)  # polling what the subscription delivered
+
+
+def test_the_newest_model_heard_is_the_one_used(shell: tuple[Shell, zenoh.Session]) -> None:
+    controller, other = shell
+    feed = ModelFeed(controller, wait=1.0)
+    assert feed.current() == (None, None)
+    publisher = other.declare_publisher(controller.keys.spatial_update)
+    wait_until(lambda: (publisher.put(model(2)), feed.current()[1] == 2)[1])
+    publisher.put(model(1))  # an older revision changes nothing
+    publisher.put(b"\xc1 not a model")  # nor does garbage
+    publisher.put(model(3))
+    wait_until(lambda: feed.current()[1] == 3)
+    index, revision = feed.current()
+    assert index is not None and revision == 3 and index.model.regions
+    feed.close()
+
+
+def test_the_wait_for_a_new_revision_is_bounded(shell: tuple[Shell, zenoh.Session]) -> None:
+    controller, other = shell
+    feed = ModelFeed(controller, wait=0.5)
+    began = time.monotonic()
+    feed.await_next()  # no learner alive: no wait at all
+    assert time.monotonic() - began < 2.0
+    token = other.liveliness().declare_token(controller.keys.alive("spatial_model"))
+    queryable = other.declare_queryable(controller.keys.spatial_model)
+    served = threading.Event()
+
+    def learner() -> None:  # answers the revision asked for
+        query = queryable.recv()
+        answer(query, lambda request: Reply(model(7), MSGPACK), "learner")
+        served.set()
+
+    threading.Thread(target=learner, daemon=True).start()
+    feed.await_next()
+    assert served.wait(5) and feed.current()[1] == 7
+    token.undeclare()
+    queryable.undeclare()
+    feed.close()
+
