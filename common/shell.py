@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
 from importlib import metadata
 from types import FrameType, TracebackType
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import msgspec
 import zenoh
@@ -173,7 +173,7 @@ class Shell:
         self._config = config
         self._session: zenoh.Session | None = None
         self._threads: list[threading.Thread] = []
-        self._declared: list[zenoh.Subscriber[None] | zenoh.LivelinessToken] = []
+        self._declared: list[zenoh.Subscriber[Any] | zenoh.LivelinessToken] = []
         self._cancels: set[zenoh.CancellationToken] = set()
         self._lock = threading.Lock()
         self.log = logging.getLogger(f"whynav.{name}")
@@ -301,13 +301,26 @@ class Shell:
             self._threads.append(thread)
             thread.start()
 
-    def subscribe(self, key: str, inbox: Inbox[tuple[str, bytes]], kind: str) -> None:
-        """Hand every sample on `key` to `inbox` as (kind, payload bytes)."""
+    def subscribe(self, key: str, inbox: Inbox[tuple[str, bytes]], kind: str,
+                  capacity: int = 5_000) -> None:  # fmt: skip
+        """Hand every sample on `key` to `inbox` as (kind, payload bytes). Zenoh queues the
+        samples in a ring of its own, without waiting for this process's interpreter, so a
+        busy service never slows whoever publishes (a full ring lets the oldest go: the
+        services fetch what they missed from the controller's log)."""
+        subscriber = self.session.declare_subscriber(key, zenoh.handlers.RingChannel(capacity))
 
-        def offer(sample: zenoh.Sample) -> None:
-            inbox.offer((kind, sample.payload.to_bytes()))
+        def drain() -> None:
+            while True:
+                try:
+                    sample = subscriber.recv()
+                except Exception:  # undeclared, or the session closed
+                    return
+                inbox.offer((kind, sample.payload.to_bytes()))
 
-        self._declared.append(self.session.declare_subscriber(key, offer))
+        thread = threading.Thread(target=drain, name=f"query:sub:{kind}", daemon=True)
+        self._threads.append(thread)
+        thread.start()
+        self._declared.append(subscriber)
 
     def publisher(self, key: str, *, lossless: bool = True) -> zenoh.Publisher:
         """A publisher; `lossless` ones wait rather than drop a sample when the network is
