@@ -12,21 +12,16 @@ import msgspec
 
 from common.clients.controller import ControllerClient
 from common.exit_codes import NO_ROUTER, OK, USAGE
-from common.records import SpatialModel, TaskEvent
+from common.records import SpatialModel
 from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.spatial_model import store
 from services.spatial_model.core import SpatialModelCore
 from services.spatial_model.keeper import ModelKeeper
+from services.spatial_model.live import LiveLearner
 from services.spatial_model.params import load_params
 
 log = logging.getLogger("whynav.spatial_model")
-#: At start, how long to wait for the controller to catch up on what it did meanwhile (s).
-CATCH_UP_WAIT = 10.0
-#: After this long without a message, the controller's task events are checked anyway (s).
-IDLE_CHECK = 5.0
-#: Reached targets heard but not yet found in the controller's log, kept at most.
-HEARD_KEPT = 64
 #: Messages waiting for the learner at most (a flood is dropped, and missed decisions of a
 #: reached target are fetched from the controller again).
 INBOX_CAPACITY = 5_000
@@ -67,60 +62,19 @@ def main(args: argparse.Namespace) -> int:
 
 
 def serve(shell: Shell, core: SpatialModelCore) -> None:
-    """Learn from the controller's messages and serve the model until stopped. Targets the
-    controller reached while the learner was away are learned from its log: at start, and
-    whenever a reached target shows that some before it went unheard."""
+    """Learn from the controller's messages and its log (services/spatial_model/live.py)
+    and serve the model until stopped."""
     keys = shell.keys
     inbox: Inbox[tuple[str, bytes]] = Inbox("spatial_model", INBOX_CAPACITY)
     publisher = shell.publisher(keys.spatial_update)
-    controller = ControllerClient(shell)
     shell.subscribe(keys.controller_decision, inbox, "decision")
     shell.subscribe(keys.controller_task, inbox, "task")
 
     def publish(model: SpatialModel) -> None:
         publisher.put(msgspec.msgpack.encode(model))
 
-    def catch_up() -> bool:
-        """Learn what the controller's log has; False if the controller did not answer."""
-        info = controller.run()
-        if info is None:
-            return False
-        for model in core.catch_up(info.run, controller.tasks, controller.fetch):
-            publish(model)
-        return True
-
-    heard: dict[str, TaskEvent] = {}  # reached targets heard but not yet found in the log
-
-    def settle() -> None:
-        """Learn from the controller's log of task events (so a forged event teaches nothing);
-        a reached target heard but never found there is learned as heard only once there is
-        no controller left to ask (a mission that ended without --linger)."""
-        if not (shell.alive("controller") and catch_up()):
-            for event in list(heard.values()):
-                if core.learn_event(event, None):
-                    publish(core.keeper.model)
-        for key in [k for k in heard if k in core.keeper.model.learned]:
-            del heard[key]
-        while len(heard) > HEARD_KEPT:
-            del heard[next(iter(heard))]
-
-    def learn() -> None:
-        if shell.wait_for("controller", CATCH_UP_WAIT, what="the controller"):
-            catch_up()
-        while not shell.stop.is_set():
-            item = inbox.get(IDLE_CHECK)
-            if item is None:  # quiet for a while: a reached target may have gone unheard
-                settle()
-                continue
-            kind, payload = item
-            if kind == "decision":
-                core.on_decision(payload)
-            elif (event := core.heard_event(payload)) is not None and event.kind != "started":
-                if event.kind == "reached":
-                    heard[f"{event.run}:{event.task}"] = event
-                settle()
-
-    shell.worker(learn, "spatial_model-learner")
+    live = LiveLearner(shell, core, ControllerClient(shell), publish)
+    shell.worker(lambda: live.learn(inbox), "spatial_model-learner")
     shell.serve(keys.spatial_model, core.model, workers=4)
     shell.announce()
     log.info("serving %s (run folder %s)", keys.prefix, core.folder)

@@ -1,0 +1,75 @@
+"""Learning while the robot travels: decisions collected as they are heard, targets learned
+from the controller's log of task events (so a forged event teaches nothing), what was
+missed while the learner or the router was away caught up on (docs/architecture.md)."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+
+from common.clients.controller import ControllerClient
+from common.records import SpatialModel, TaskEvent
+from common.shell import Inbox, Shell
+from services.spatial_model.core import SpatialModelCore
+
+log = logging.getLogger("whynav.spatial_model")
+#: At start, how long to wait for the controller to catch up on what it did meanwhile (s).
+CATCH_UP_WAIT = 10.0
+#: After this long without a message, the controller's task events are checked anyway (s).
+IDLE_CHECK = 5.0
+#: Reached targets heard but not yet found in the controller's log, kept at most.
+HEARD_KEPT = 64
+
+
+class LiveLearner:
+    """The learner's worker: `learn` drains the inbox of decisions and task events."""
+
+    def __init__(self, shell: Shell, core: SpatialModelCore, controller: ControllerClient,
+                 publish: Callable[[SpatialModel], None]) -> None:  # fmt: skip
+        self.shell = shell
+        self.core = core
+        self.controller = controller
+        self.publish = publish
+        #: reached targets heard but not yet found in the controller's log
+        self.heard: dict[str, TaskEvent] = {}
+
+    def learn(self, inbox: Inbox[tuple[str, bytes]]) -> None:
+        if self.shell.wait_for("controller", CATCH_UP_WAIT, what="the controller"):
+            self.catch_up()
+        while not self.shell.stop.is_set():
+            item = inbox.get(IDLE_CHECK)
+            if item is None:  # quiet for a while: a reached target may have gone unheard
+                self.settle()
+                continue
+            kind, payload = item
+            if kind == "decision":
+                self.core.on_decision(payload)
+                continue
+            event = self.core.heard_event(payload)
+            if event is not None and event.kind != "started":
+                if event.kind == "reached":
+                    self.heard[f"{event.run}:{event.task}"] = event
+                self.settle()
+
+    def catch_up(self) -> bool:
+        """Learn what the controller's log has; False if the controller did not answer."""
+        info = self.controller.run()
+        if info is None:
+            return False
+        for model in self.core.catch_up(info.run, self.controller.tasks, self.controller.fetch):
+            self.publish(model)
+        return True
+
+    def settle(self) -> None:
+        """Learn from the controller's log; a reached target heard but never found there is
+        learned as heard only once no controller answers (a mission that ended without
+        --linger leaves nobody to ask)."""
+        if not (self.shell.alive("controller") and self.catch_up()):
+            for event in list(self.heard.values()):
+                if self.core.learn_event(event, None):
+                    self.publish(self.core.keeper.model)
+        learned = self.core.keeper.model.learned
+        for key in [k for k in self.heard if k in learned]:
+            del self.heard[key]
+        while len(self.heard) > HEARD_KEPT:
+            del self.heard[next(iter(self.heard))]
