@@ -18,6 +18,10 @@ NO_SERVICE: Final = 4
 TIMEOUT: Final = 5
 #: A port or run folder is already in use.
 IN_USE: Final = 6
+#: A file or folder the command reads is not there.
+NOT_FOUND: Final = 7
+#: The input was cut short (a torn log): what it held was used, the rest is lost.
+INCOMPLETE: Final = 8
 #: Stopped by SIGINT (Ctrl-C) or SIGTERM.
 INTERRUPTED: Final = 130
 
@@ -29,5 +33,7 @@ DESCRIPTIONS: Final = {
     NO_SERVICE: "a service the command needs is not running",
     TIMEOUT: "gave up waiting",
     IN_USE: "a port or run folder is already in use",
+    NOT_FOUND: "a file or folder the command reads is not there",
+    INCOMPLETE: "the input was cut short: done with what it held",
     INTERRUPTED: "stopped by Ctrl-C or SIGTERM",
 }

@@ -14,6 +14,7 @@ import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import NamedTuple
 
 import mcap.records as mr
 import msgspec
@@ -194,3 +195,64 @@ def read_log(path: str | Path) -> Iterator[DecisionRecord | TaskEvent]:
     """The records of a decision log, in the order they were written."""
     for _, record, _, _ in scan_log(path):
         yield record
+
+
+class Logged(NamedTuple):
+    """A message of a decision log as it was written, and where its MCAP record ends."""
+
+    topic: str
+    record: DecisionRecord | TaskEvent
+    log_time: int
+    publish_time: int
+    sequence: int
+    end: int
+
+
+class LogScan:
+    """One pass over a decision log for a reader that needs the messages' times: iterate it
+    for every whole message in file order, stopping where `whole_end` does (a torn write);
+    then `end` is where the last whole record ends and `torn` says whether the log stops
+    short of its tail."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.end = len(MAGIC)
+
+    def __iter__(self) -> Iterator[Logged]:
+        topics = {ident: (topic, msgspec.msgpack.Decoder(kind))
+                  for topic, (ident, kind) in CHANNELS.items()}  # fmt: skip
+        for opcode, position, content in _records(self.path):
+            if opcode == Opcode.MESSAGE:
+                known = topics.get(int.from_bytes(content[:2], "little"))
+                if known is None:
+                    return  # no channel of ours: the bytes of a torn write
+                topic, decoder = known
+                try:
+                    record = decoder.decode(content[_MESSAGE_HEAD - 9 :])
+                except (msgspec.DecodeError, msgspec.ValidationError):
+                    return
+                self.end = position + 9 + len(content)
+                yield Logged(topic, record, int.from_bytes(content[6:14], "little"),
+                             int.from_bytes(content[14:22], "little"),
+                             int.from_bytes(content[2:6], "little"), self.end)  # fmt: skip
+                continue
+            self.end = position + 9 + len(content)
+
+    @property
+    def torn(self) -> bool:
+        """After the pass: the log does not end in its tail right after its last whole record
+        (a write cut short by a power cut, or a copy cut short)."""
+        with open(self.path, "rb") as stream:
+            stream.seek(self.end)
+            return stream.read(len(_TAIL) + 1) != _TAIL
+
+
+def header_profile(path: str | Path) -> str | None:
+    """The profile in an MCAP file's header ("whynav" for a decision log), None without a
+    header; ValueError if it is no MCAP file."""
+    for opcode, _, content in _records(path):
+        if opcode != Opcode.HEADER:
+            return None
+        length = int.from_bytes(content[:4], "little")
+        return content[4 : 4 + length].decode("utf-8", "replace")
+    return None

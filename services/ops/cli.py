@@ -31,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "doctor": ("services.ops.doctor", "check the router, the services and their versions"),
     "world": ("services.sim.world_cli", "generate, import or draw worlds"),
     "model": ("services.spatial_model.plot", "draw a learned spatial model"),
+    "log": ("services.log_export.cli", "export a run's decision log for Foxglove and MCAP tools"),
     "sim": ("services.sim.service", "the Freight simulator service"),
     "controller": ("services.controller.service", "the SemaFORR controller service"),
     "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),

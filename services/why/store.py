@@ -17,20 +17,29 @@ from pathlib import Path
 _HEAD = 20
 
 
+def store_path(folder: Path, run: str) -> Path:
+    """Where the store of `run` is kept in `folder`."""
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in run) or "run"
+    return folder / f"{safe}.explanations"
+
+
 class ExplanationStore:
     """Explanations of one run by decision id; thread-safe (one writer, many readers)."""
 
-    def __init__(self, folder: Path, run: str) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
-        safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in run) or "run"
-        self.path = folder / f"{safe}.explanations"
+    def __init__(self, folder: Path, run: str, *, readonly: bool = False) -> None:
+        """`readonly`: read an existing store (FileNotFoundError if there is none) without
+        ever writing to it, as `whynav log export` does."""
+        if not readonly:
+            folder.mkdir(parents=True, exist_ok=True)
+        self.path = store_path(folder, run)
         self.run = run
         self._lock = threading.Lock()
         #: decision id -> offset of its JSON bytes (-1: none); and their lengths
         self._offsets = array("q")
         self._lengths = array("l")
         self._digests = array("Q")
-        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        flags = os.O_RDONLY if readonly else os.O_RDWR | os.O_CREAT
+        self._fd = os.open(self.path, flags, 0o644)
         self._end = self._index()
 
     def _index(self) -> int:
