@@ -24,7 +24,9 @@ class Channel(NamedTuple):
 
 
 #: topic -> the record it carries as JSON.
-RECORDS: Final = {"/decision": DecisionRecord, "/task": TaskEvent, "/explanation": Explanation}
+RECORDS: Final[dict[str, type[msgspec.Struct]]] = {
+    "/decision": DecisionRecord, "/task": TaskEvent, "/explanation": Explanation,
+}  # fmt: skip
 #: topic -> the Foxglove message it carries.
 FOXGLOVE: Final = {
     "/tf": "FrameTransform", "/pose": "PoseInFrame", "/scan": "LaserScan", "/scene": "SceneUpdate",

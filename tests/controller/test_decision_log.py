@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from mcap.records import Message
 
 from common.records import DecisionRecord, LaserGeometry, TaskEvent
-from services.controller.decision_log import _TAIL, DecisionLog, _record, read_log
+from services.controller.decision_log import _TAIL, DecisionLog, LogScan, _record, read_log
 
 LASER = LaserGeometry(beams=3, angle_min=-1.0, angle_increment=1.0, range_max=25.0)
 
@@ -66,9 +66,13 @@ def test_a_write_torn_at_any_byte_leaves_a_log_that_opens(tmp_path: Path) -> Non
         torn[end : end + k] = write[:k]
         path = tmp_path / f"torn-{k}.mcap"
         path.write_bytes(bytes(torn))
+        scan = LogScan(path)  # what a reader (`whynav log export`) finds, before any repair
+        read = [m.record.decision for m in scan if isinstance(m.record, DecisionRecord)]
+        assert scan.torn == (k > 0), k
         reopened = DecisionLog(path)
         whole = len(write) - len(_TAIL) <= k  # the message made it, its tail perhaps not
         assert sorted(reopened.index) == ([1, 2, 3, 4] if whole else [1, 2, 3]), k
+        assert read == sorted(reopened.index), k
         reopened.append_decision(record(5))
         reopened.close()
         assert mcap_messages(path) == (5 if whole else 4), k
@@ -80,3 +84,18 @@ def test_something_that_is_no_log_is_refused(tmp_path: Path) -> None:
     path.write_bytes(b"not an mcap file at all")
     with pytest.raises(ValueError, match="not an MCAP file"):
         DecisionLog(path)
+
+
+def test_a_scan_gives_each_message_its_times_and_sequence(tmp_path: Path) -> None:
+    path = tmp_path / "decisions.mcap"
+    log = DecisionLog(path)
+    for n in range(1, 4):
+        log.append_decision(record(n))
+    log.close()
+    scan = LogScan(path)
+    logged = list(scan)
+    with open(path, "rb") as stream:
+        expected = [(m.log_time, m.publish_time, m.sequence)
+                    for _, _, m in make_reader(stream).iter_messages()]  # fmt: skip
+    assert [(m.log_time, m.publish_time, m.sequence) for m in logged] == expected
+    assert not scan.torn and scan.end == logged[-1].end == path.stat().st_size - len(_TAIL)

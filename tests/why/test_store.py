@@ -6,6 +6,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import pytest
+
 from services.why.index import DecisionIndex
 from services.why.store import ExplanationStore
 from tests.why.test_index import record
@@ -55,3 +57,17 @@ def test_the_index_serves_every_decision_from_its_store_beyond_the_window(
     assert restarted.add(record(4)) is None
     assert os.path.getsize(restarted.store.path if restarted.store else "") > 0
     restarted.close()
+
+
+def test_a_store_read_only_is_never_written_or_made(tmp_path: Path) -> None:
+    store = ExplanationStore(tmp_path, "r")
+    store.add(1, b"one", digest=7)
+    store.close()
+    before = store.path.read_bytes()
+    reader = ExplanationStore(tmp_path, "r", readonly=True)
+    assert reader.get(1) == b"one" and reader.digest(1) == 7
+    reader.close()
+    assert store.path.read_bytes() == before
+    with pytest.raises(FileNotFoundError):
+        ExplanationStore(tmp_path / "elsewhere", "r", readonly=True)
+    assert not (tmp_path / "elsewhere").exists()
