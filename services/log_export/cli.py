@@ -38,6 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         description="Write a run's decision log as an MCAP file that Foxglove Studio and any "
         "MCAP tool open: the records as JSON channels with their JSON Schema, Foxglove's own "
         "messages (the pose, the scan, a scene) and the explanations.",
+        formatter_class=parser.formatter_class, epilog=parser.epilog,
     )  # fmt: skip
     export.add_argument("source", metavar="RUN_DIR_OR_LOG",
                         help="a decisions.mcap, or a run folder (runs/up-PORT/run-ID), or a "

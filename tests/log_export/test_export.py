@@ -265,3 +265,12 @@ def test_a_torn_log_exports_what_it_holds(run: Run, tmp_path: Path, share: float
     assert [item[:3] for item in out.messages.get("/decision", [])] == [
         (m.log_time, m.publish_time, m.sequence) for m in whole if m.topic == "decision"
     ]
+
+
+def test_progress_is_told_up_to_the_end_of_what_the_log_holds(run: Run) -> None:
+    told: list[tuple[int, int]] = []
+    explanations = Explanations("none", None)
+    summary = export_log(run.log, io.BytesIO(), explanations, lambda d, t: told.append((d, t)))
+    done = [d for d, _ in told]
+    assert len(told) == sum(summary.read.values()) and done == sorted(done)
+    assert done[-1] == summary.held and {t for _, t in told} == {run.log.stat().st_size}
