@@ -76,4 +76,3 @@ def test_the_wait_for_a_new_revision_is_bounded(shell: tuple[Shell, zenoh.Sessio
     token.undeclare()
     queryable.undeclare()
     feed.close()
-
