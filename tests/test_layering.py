@@ -21,6 +21,7 @@ ALLOWED: dict[str, set[str]] = {
         "services.why",
         "services.controller",
     },
+    "services.log_export": {"services.controller", "services.why"},  # a log read and explained
     "services.dashboard": {"services.why", "services.sim", "services.ops"},
     "services.ops": {
         "services.why",
@@ -28,6 +29,7 @@ ALLOWED: dict[str, set[str]] = {
         "services.sim",
         "services.spatial_model",
         "services.dashboard",
+        "services.log_export",
     },
 }
 
