@@ -28,6 +28,7 @@ from typing import Any, Generic, TypeVar
 import msgspec
 import zenoh
 
+from common.exit_codes import NO_ROUTER, OK
 from common.records import ErrorReply
 from common.requests import (
     JSON,
@@ -427,6 +428,23 @@ def _exit_now(name: str) -> None:
         with suppress(Exception):
             stream.flush()
     os._exit(0)
+
+
+def run_service(name: str, options: ZenohOptions, body: Callable[[Shell], int | None]) -> int:
+    """A service's whole life: its shell opened (waiting for the router), `body(shell)` run
+    until it returns or the service is told to stop, everything closed in order. An expected
+    end is said in one line; the exit code is body's (OK if it returns None)."""
+    logger = logging.getLogger(f"whynav.{name}")
+    try:
+        with Shell(name, options) as shell:
+            status = body(shell)
+    except NoRouter as e:
+        logger.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        status = None
+    logger.info("stopped")
+    return OK if status is None else status
 
 
 def configure_logging(service: str) -> None:

@@ -15,9 +15,9 @@ from pathlib import Path
 import msgspec
 
 from common.clients.sim import SimClient
-from common.exit_codes import NO_ROUTER, OK, USAGE
+from common.exit_codes import OK, USAGE
 from common.records import DecisionRecord, SensorState, TaskEvent
-from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.shell import Shell, configure_logging, run_service
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.controller.cycle import DecisionCycle
 from services.controller.decision_log import DecisionLog
@@ -77,15 +77,8 @@ def main(args: argparse.Namespace) -> int:
     profile = load_controller_profile(args.profile)
     if args.decision_limit is not None:
         profile = tuned(profile, decision_limit=args.decision_limit)
-    try:
-        with Shell("controller", ZenohOptions.from_args(args)) as shell:
-            return serve(shell, args, profile)
-    except NoRouter as e:
-        log.error("%s", no_router_message(str(e)))
-        return NO_ROUTER
-    except Stopped:
-        log.info("stopped")
-        return OK
+    return run_service("controller", ZenohOptions.from_args(args),
+                       lambda shell: serve(shell, args, profile))  # fmt: skip
 
 
 def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) -> int:
@@ -142,7 +135,6 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
     shell.run()
     feed.close()
     decisions.close()
-    log.info("stopped")
     return OK
 
 

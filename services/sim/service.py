@@ -17,10 +17,10 @@ import msgspec
 
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, parse_action
-from common.exit_codes import NO_ROUTER, OK, USAGE
+from common.exit_codes import USAGE
 from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
-from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.shell import Shell, configure_logging, run_service
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.sim.simulator import SimConfig, Simulator
@@ -208,29 +208,24 @@ def main(args: argparse.Namespace) -> int:
 
 def serve(sim: Simulator, options: ZenohOptions, *, speed: float | None = None) -> int:
     """Serve the simulator's keys until stopped."""
-    try:
-        with Shell("sim", options) as shell:
-            keys = shell.keys
-            publisher = shell.publisher(keys.sim_state, lossless=False)
-            encoder = msgspec.msgpack.Encoder()
-            service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed)
-            routes = {
-                keys.sim_act: service.act,
-                keys.sim_reset: service.reset,
-                keys.sim_world: service.world,
-                keys.sim_state: service.current,
-                keys.sim_scan: service.scan,
-            }
-            for key, handler in routes.items():
-                shell.serve(key, handler)
-            shell.announce()
-            service.publish(sim.state)
-            log.info("serving %s on %s (world %s)", keys.prefix, options.router, sim.world.name)
-            shell.run()
-    except NoRouter as e:
-        log.error("%s", no_router_message(str(e)))
-        return NO_ROUTER
-    except Stopped:
-        pass
-    log.info("stopped")
-    return OK
+    return run_service("sim", options, lambda shell: _serve(shell, sim, speed))
+
+
+def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
+    keys = shell.keys
+    publisher = shell.publisher(keys.sim_state, lossless=False)
+    encoder = msgspec.msgpack.Encoder()
+    service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed)
+    routes = {
+        keys.sim_act: service.act,
+        keys.sim_reset: service.reset,
+        keys.sim_world: service.world,
+        keys.sim_state: service.current,
+        keys.sim_scan: service.scan,
+    }
+    for key, handler in routes.items():
+        shell.serve(key, handler)
+    shell.announce()
+    service.publish(sim.state)
+    log.info("serving %s on %s (world %s)", keys.prefix, shell.options.router, sim.world.name)
+    shell.run()

@@ -11,9 +11,9 @@ from pathlib import Path
 import msgspec
 
 from common.clients.controller import ControllerClient
-from common.exit_codes import NO_ROUTER, OK, USAGE
+from common.exit_codes import USAGE
 from common.records import SpatialModel
-from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.shell import Inbox, Shell, configure_logging, run_service
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.spatial_model import store
 from services.spatial_model.core import SpatialModelCore
@@ -49,16 +49,8 @@ def main(args: argparse.Namespace) -> int:
     if model.revision:
         log.info("carrying on from revision %d (%d targets learned)", model.revision,
                  len(model.learned))  # fmt: skip
-    try:
-        with Shell("spatial_model", ZenohOptions.from_args(args)) as shell:
-            serve(shell, core)
-    except NoRouter as e:
-        log.error("%s", no_router_message(str(e)))
-        return NO_ROUTER
-    except Stopped:
-        pass
-    log.info("stopped")
-    return OK
+    return run_service("spatial_model", ZenohOptions.from_args(args),
+                       lambda shell: serve(shell, core))  # fmt: skip
 
 
 def serve(shell: Shell, core: SpatialModelCore) -> None:

@@ -10,9 +10,8 @@ from pathlib import Path
 import msgspec
 
 from common.clients.controller import ControllerClient
-from common.exit_codes import NO_ROUTER, OK
 from common.records import Explanation
-from common.shell import Inbox, NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.shell import Inbox, Shell, configure_logging, run_service
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.why.core import WhyCore
 from services.why.index import WINDOW, DecisionIndex
@@ -45,21 +44,12 @@ INBOX_CAPACITY = 5_000
 
 def main(args: argparse.Namespace) -> int:
     configure_logging("why")
+    index = DecisionIndex(profile=args.profile, capacity=args.window, folder=Path(args.run_dir))
     try:
-        with Shell("why", ZenohOptions.from_args(args)) as shell:
-            index = DecisionIndex(profile=args.profile, capacity=args.window,
-                                  folder=Path(args.run_dir))  # fmt: skip
-            try:
-                serve(shell, index, args.catch_up_wait)
-            finally:
-                index.close()
-    except NoRouter as e:
-        log.error("%s", no_router_message(str(e)))
-        return NO_ROUTER
-    except Stopped:
-        pass
-    log.info("stopped")
-    return OK
+        return run_service("why", ZenohOptions.from_args(args),
+                           lambda shell: serve(shell, index, args.catch_up_wait))  # fmt: skip
+    finally:
+        index.close()
 
 
 def serve(shell: Shell, index: DecisionIndex, catch_up_wait: float) -> None:
