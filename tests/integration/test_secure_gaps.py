@@ -135,7 +135,8 @@ def test_liveliness_does_not_pass_a_deny_all_on_the_declaring_client(
     control = watcher.items("tokens", want=["PUT gap/alive/control"], wait=WAIT, grace=GRACE)
     assert control == ["PUT gap/alive/control"]
     assert "from the denying declarer" not in watcher.items("data")
-    assert watcher.live_keys("gap/alive/**") == {"gap/alive/control"}
+    until(lambda: watcher.live_keys("gap/alive/**") == {"gap/alive/control"},
+          "only the control token is seen")  # fmt: skip
 
 
 def test_access_control_is_fixed_at_the_routers_start(
