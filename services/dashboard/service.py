@@ -1,0 +1,265 @@
+"""`whynav dashboard`: the companion's live view, a web page that shows the robot, its
+reasons and answers a click (docs/dashboard.md).
+
+A Shell-shaped service: it subscribes to what the robot publishes (handing every sample to a
+mailbox, never waiting in a callback), asks the services for what is not published (the
+world, the run, the task events, the model, the occupancy grid; the answers to the page's
+questions), and serves the page on loopback from its own event loop. It publishes nothing."""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import errno
+import ipaddress
+import logging
+import socket
+import threading
+from collections.abc import Callable
+from pathlib import Path
+
+import msgspec
+import zenoh
+
+from common.actions import action_table
+from common.clients.controller import ControllerClient
+from common.exit_codes import FAILED, IN_USE, NO_ROUTER, OK, USAGE
+from common.records import ExplainRequest, OccupancyGrid, TaskEvent
+from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
+from common.validation import RecordError, error_from_reply
+from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
+from services.dashboard.auth import PasswordError, ensure_password
+from services.dashboard.live import LiveView
+from services.dashboard.mailbox import Mailbox
+from services.dashboard.views import DecisionView, ModelView, action_words
+from services.dashboard.web import LiveServer, Sources
+from services.sim.world import World, WorldError, parse_world
+from services.why.profile import load_profile
+
+log = logging.getLogger("whynav.dashboard")
+#: Samples waiting for the web side at most (beyond it the oldest are dropped and counted).
+MAILBOX_CAPACITY = 5_000
+_json = msgspec.json.Encoder()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_zenoh_arguments(parser, service=True)
+    parser.add_argument(
+        "--http", type=int, default=0, metavar="PORT",
+        help="the page's port (default 0: a free one, said in the log)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--http-host", default="127.0.0.1", metavar="ADDRESS",
+        help="the address the page is served on (default: %(default)s, this machine only; "
+        "0.0.0.0 for every interface: give --password-file then)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--password-file", type=Path, metavar="FILE",
+        help="ask for the password in FILE before showing the page (made on first use, 0600)",
+    )  # fmt: skip
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """The page's listening socket, bound now so that a taken port is said at once."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except BaseException:
+        sock.close()
+        raise
+    sock.listen(128)
+    sock.setblocking(False)
+    return sock
+
+
+def url_of(sock: socket.socket, host: str) -> str:
+    port = sock.getsockname()[1]
+    shown = "127.0.0.1" if host in ("0.0.0.0", "") else "[::1]" if host == "::" else host
+    if ":" in shown and not shown.startswith("["):
+        shown = f"[{shown}]"
+    return f"http://{shown}:{port}/"
+
+
+def _check_host(text: str) -> str | None:
+    """An error message for an --http-host that is no address, else None."""
+    try:
+        ipaddress.ip_address(text)
+    except ValueError:
+        if text != "localhost":
+            return f"--http-host: {text[:60]!r} is not an IP address (or localhost)"
+    return None
+
+
+def main(args: argparse.Namespace) -> int:
+    configure_logging("dashboard")
+    problem = _check_host(args.http_host)
+    if problem is None and not 0 <= args.http < 65536:
+        problem = f"--http: {args.http} is not a port (0-65535; 0 picks a free one)"
+    if problem:
+        log.error("%s", problem)
+        return USAGE
+    password = None
+    if args.password_file is not None:
+        try:
+            password = ensure_password(args.password_file)
+        except (PasswordError, OSError) as e:
+            log.error("%s", e)
+            return USAGE
+    elif args.http_host not in ("127.0.0.1", "localhost", "::1"):
+        log.warning("serving on %s without a password: anyone who reaches it sees the robot "
+                    "(give --password-file)", args.http_host)  # fmt: skip
+    try:
+        sock = bind(args.http_host, args.http)
+    except OSError as e:
+        taken = e.errno == errno.EADDRINUSE
+        log.error("cannot serve the page on %s:%d: %s", args.http_host, args.http,
+                  "the port is in use (choose another with --http, or 0)" if taken
+                  else e.strerror)  # fmt: skip
+        return IN_USE if taken else USAGE
+    try:
+        with Shell("dashboard", ZenohOptions.from_args(args)) as shell:
+            return serve(shell, sock, args.http_host, password)
+    except NoRouter as e:
+        log.error("%s", no_router_message(str(e)))
+        return NO_ROUTER
+    except Stopped:
+        log.info("stopped")
+        return OK
+    finally:
+        sock.close()
+
+
+def make_live() -> LiveView:
+    profile = load_profile("paper")
+    names = profile.actions.names
+    ing = {name: profile.ing(name) for name in names}
+    base = {name: profile.base(name) for name in names}
+    return LiveView(words=ing, actions=action_words(action_table("paper"), ing, base))
+
+
+def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) -> int:
+    """Subscribe, start the web side, announce, serve until stopped."""
+    keys = shell.keys
+    mailbox = Mailbox(MAILBOX_CAPACITY)
+    server = LiveServer(make_live(), mailbox, sources(shell), sock, password=password, host=host)
+
+    def latest(kind: str) -> Callable[[zenoh.Sample], None]:
+        def offer(sample: zenoh.Sample) -> None:
+            mailbox.put_latest(kind, sample.payload.to_bytes())
+
+        return offer
+
+    def each(kind: str) -> Callable[[zenoh.Sample], None]:
+        def offer(sample: zenoh.Sample) -> None:
+            mailbox.put(kind, sample.payload.to_bytes())
+
+        return offer
+
+    subscribers = [
+        shell.session.declare_subscriber(keys.sim_state, latest("state")),
+        shell.session.declare_subscriber(keys.spatial_update, latest("model")),
+        shell.session.declare_subscriber(keys.controller_decision, each("decision")),
+        shell.session.declare_subscriber(keys.why_explanation, each("explanation")),
+        shell.session.declare_subscriber(keys.controller_task, each("task")),
+    ]
+    ready = threading.Event()
+    failed: list[BaseException] = []
+
+    def web() -> None:
+        try:
+            asyncio.run(server.serve(ready))
+        except BaseException as e:
+            failed.append(e)
+            ready.set()
+            raise
+
+    shell.worker(web, "dashboard-web")
+    ready.wait(30.0)
+    if failed or not ready.is_set():
+        log.error("the web side did not start%s", f": {failed[0]}" if failed else "")
+        return FAILED
+    shell.announce()
+    log.info("the live view is at %s (robot %s, router %s)%s", url_of(sock, host), keys.robot,
+             shell.options.where(), " with a password" if password else "")  # fmt: skip
+    try:
+        shell.run()
+    finally:
+        server.request_stop()
+        for subscriber in subscribers:
+            subscriber.undeclare()
+    if mailbox.dropped:
+        log.info("%d samples were dropped while the page side was behind", mailbox.dropped)
+    log.info("stopped")
+    return OK
+
+
+def sources(shell: Shell) -> Sources:
+    """The blocking asks of the live view, over the shell's session."""
+    keys = shell.keys
+    controller = ControllerClient(shell)
+
+    def explain(request: ExplainRequest) -> bytes:
+        for reply in shell.get(keys.why_explain, payload=_json.encode(request), timeout=15.0):
+            if reply.ok is not None:
+                return bytes(reply.ok.payload.to_bytes())
+            if reply.err is not None:
+                raise error_from_reply(reply.err.payload.to_bytes(), "why_error")
+        raise RecordError("no_why", "question: the Why service did not answer (is it running?)",
+                          "question")  # fmt: skip
+
+    def world() -> World | None:
+        for reply in shell.get(keys.sim_world, timeout=3.0):
+            if reply.ok is not None:
+                try:
+                    return parse_world(reply.ok.payload.to_bytes())
+                except WorldError as e:
+                    log.warning("the simulator's world cannot be drawn: %s", e)
+        return None
+
+    def occupancy() -> OccupancyGrid | None:
+        for reply in shell.get(keys.controller_occupancy, timeout=3.0):
+            if reply.ok is not None:
+                try:
+                    return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=OccupancyGrid)
+                except (msgspec.DecodeError, msgspec.ValidationError):
+                    return None
+        return None
+
+    def model() -> ModelView | None:
+        for reply in shell.get(keys.spatial_model, timeout=5.0):
+            if reply.ok is not None:
+                try:
+                    return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=ModelView)
+                except (msgspec.DecodeError, msgspec.ValidationError):
+                    return None
+        return None
+
+    def tasks() -> list[TaskEvent]:
+        return controller.tasks()
+
+    def history(first: int, last: int) -> list[tuple[int, float, float]]:
+        poses: list[tuple[int, float, float]] = []
+        start: int | None = first
+        while start is not None and start <= last:
+            selector = f"{keys.controller_decisions}?from={start};to={last}"
+            page = None
+            for reply in shell.get(selector, timeout=20.0):
+                if reply.ok is not None:
+                    page = msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=_PosePage)
+            if page is None:
+                break
+            poses += [(r.decision, r.pose[0], r.pose[1]) for r in page.records if r.pose]
+            start = page.next
+        return poses
+
+    return Sources(explain=explain, world=world, run=controller.run, tasks=tasks, model=model,
+                   occupancy=occupancy, history=history)  # fmt: skip
+
+
+class _PosePage(msgspec.Struct):
+    """A page of stored decisions, read for their poses only."""
+
+    records: list[DecisionView] = []
+    next: int | None = None

@@ -1,0 +1,476 @@
+"""The live view's web side (aiohttp on one asyncio loop): the page and its assets, the
+login, and one WebSocket per open page.
+
+The loop drains the Zenoh mailbox into the live view whenever it is woken, and each page has
+a sender that takes what its outbox holds at most `FRAME_INTERVAL` apart and awaits the
+socket: a page that reads slowly slows only its own sender, while its outbox keeps only the
+newest state and feed lines. Questions are answered on a bounded pool of worker threads (a
+query to Why blocks); a page may have a few in flight, and everything it sends is checked
+before it is used."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import re
+import socket
+import threading
+import time
+from collections.abc import Awaitable, Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Any, Final, TypeVar
+
+import msgspec
+from aiohttp import WSMsgType, web
+
+from common.records import ExplainRequest, OccupancyGrid, RunInfo, TaskEvent
+from common.shell import Stopped
+from common.validation import RecordError
+from services.dashboard.auth import Sessions, Throttle, password_matches
+from services.dashboard.intake import Intake
+from services.dashboard.live import LiveView, Outbox
+from services.dashboard.mailbox import Mailbox
+from services.dashboard.questions import Ask, explain_request
+from services.dashboard.views import ModelView
+from services.sim.world import World
+
+log = logging.getLogger("whynav.dashboard")
+T = TypeVar("T")
+
+#: Pages open at once, at most.
+MAX_PAGES: Final = 16
+#: A message from a page may be this long (a question is a few hundred bytes).
+MAX_MESSAGE: Final = 16 * 1024
+#: An HTTP request body (the login form) may be this long.
+MAX_BODY: Final = 16 * 1024
+#: A page is sent at most this often (s): 30 frames a second.
+FRAME_INTERVAL: Final = 1 / 30
+#: A page that has not taken a message within this long is closed (s).
+SEND_TIMEOUT: Final = 10.0
+#: Questions in flight, per page and in all.
+ASKS_PER_PAGE: Final = 2
+ASKS_IN_ALL: Final = 8
+#: How often the live view asks for what is not published (s).
+WORLD_RETRY, RUN_EVERY, OCCUPANCY_EVERY = 1.0, 5.0, 2.0
+#: Decisions fetched from the controller's log for the path, when the view starts late.
+HISTORY: Final = 3_000
+COOKIE: Final = "whynav_live"
+#: Paths anyone may fetch when a password is set.
+PUBLIC: Final = frozenset({"/login", "/style.css", "/favicon.svg"})
+ASSETS: Final = {
+    "/": ("index.html", "text/html"),
+    "/app.js": ("app.js", "text/javascript"),
+    "/style.css": ("style.css", "text/css"),
+    "/favicon.svg": ("favicon.svg", "image/svg+xml"),
+}
+LOOPBACK: Final = frozenset({"127.0.0.1", "localhost", "::1"})
+_HOST_CHARS = re.compile(r"^[A-Za-z0-9.\-:\[\]]{1,260}$")
+
+
+@dataclass(frozen=True)
+class Sources:
+    """What the live view asks of the robot's services: blocking calls, each run on a worker
+    thread; None (or an error) when the service is not there."""
+
+    explain: Callable[[ExplainRequest], bytes]
+    world: Callable[[], World | None]
+    run: Callable[[], RunInfo | None]
+    tasks: Callable[[], list[TaskEvent]]
+    model: Callable[[], ModelView | None]
+    occupancy: Callable[[], OccupancyGrid | None]
+    #: (first, last) -> (decision id, x, y) of the stored decisions first..last.
+    history: Callable[[int, int], list[tuple[int, float, float]]]
+
+
+def load_assets() -> dict[str, tuple[bytes, str]]:
+    """The page's files, read once from the package (so the page works with no internet)."""
+    folder = resources.files("services.dashboard").joinpath("static")
+    files = {path: (folder.joinpath(name).read_bytes(), kind)
+             for path, (name, kind) in ASSETS.items()}  # fmt: skip
+    files["/login"] = (folder.joinpath("login.html").read_bytes(), "text/html")
+    return files
+
+
+@dataclass(eq=False)
+class Page:
+    """One open page: its socket, its outbox, the event that wakes its sender."""
+
+    ws: web.WebSocketResponse
+    outbox: Outbox
+    wake: asyncio.Event = field(default_factory=asyncio.Event)
+    asking: int = 0
+    tasks: set[asyncio.Task[None]] = field(default_factory=set)
+
+
+def _error(ident: object, code: str, message: str, field: str | None = None) -> dict[str, Any]:
+    return {"type": "error", "id": ident if isinstance(ident, int) else None, "error": code,
+            "message": message[:400], "field": field}  # fmt: skip
+
+
+class LiveServer:
+    def __init__(self, live: LiveView, mailbox: Mailbox, sources: Sources, sock: socket.socket,
+                 *, password: str | None = None, host: str = "127.0.0.1") -> None:  # fmt: skip
+        self.live = live
+        self.mailbox = mailbox
+        self.sources = sources
+        self.sock = sock
+        self.password = password
+        self.loopback = host in LOOPBACK or host.startswith("127.")
+        self.assets = load_assets()
+        self.sessions = Sessions()
+        self.throttle = Throttle()
+        self.pages: set[Page] = set()
+        self.asking = 0
+        self.intake = Intake(live, foreign=self._foreign, tasks_changed=self._tasks_changed)
+        self.pool = ThreadPoolExecutor(max_workers=ASKS_IN_ALL // 2 + 1,
+                                       thread_name_prefix="dashboard-ask")  # fmt: skip
+        self._encoder = msgspec.json.Encoder()
+        self._asks = msgspec.json.Decoder(Ask)
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._stopping: asyncio.Event | None = None
+        self._poke: asyncio.Event | None = None
+        self._run_wanted = False
+
+    # ----------------------------------------------------------------- lifetime
+
+    def app(self) -> web.Application:
+        app = web.Application(middlewares=[self._guard], client_max_size=MAX_BODY)
+        for path in self.assets:
+            if path != "/login":
+                app.router.add_get(path, self._asset)
+        app.router.add_get("/login", self._login_page)
+        app.router.add_post("/login", self._login)
+        app.router.add_post("/logout", self._logout)
+        app.router.add_get("/ws", self._socket)
+        return app
+
+    async def serve(self, ready: threading.Event) -> None:
+        """Serve until `request_stop()`; `ready` is set once the page can be loaded."""
+        loop = asyncio.get_running_loop()
+        self._loop = loop
+        self._stopping = asyncio.Event()
+        self._poke = asyncio.Event()
+        runner = web.AppRunner(self.app(), handle_signals=False, access_log=None,
+                               shutdown_timeout=0.5)  # fmt: skip
+        await runner.setup()
+        site = web.SockSite(runner, self.sock)
+        await site.start()
+        self.mailbox.bind(lambda: _wake(loop, self._drain))
+        ready.set()
+        keeping = asyncio.create_task(self._keep_up())
+        try:
+            await self._stopping.wait()
+        finally:
+            keeping.cancel()
+            for page in list(self.pages):
+                for task in list(page.tasks):
+                    task.cancel()
+                with contextlib.suppress(TimeoutError, ConnectionError):
+                    await asyncio.wait_for(page.ws.close(code=1001, message=b"stopping"), 0.3)
+            await runner.cleanup()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+
+    def request_stop(self) -> None:
+        """From any thread: close the pages and stop serving."""
+        loop, stopping = self._loop, self._stopping
+        if loop is not None and stopping is not None:
+            with contextlib.suppress(RuntimeError):  # the loop has already closed
+                loop.call_soon_threadsafe(stopping.set)
+
+    # ----------------------------------------------------------------- the robot's side
+
+    def _drain(self) -> None:
+        """Everything the mailbox holds into the live view; wake the pages that have news."""
+        latest, queued = self.mailbox.take()
+        for kind, payload in queued:
+            self.intake.handle(kind, payload)
+        for kind, payload in latest.items():
+            self.intake.handle(kind, payload)
+        self._wake_pages()
+
+    def _wake_pages(self) -> None:
+        for page in self.pages:
+            if page.outbox.dirty:
+                page.wake.set()
+
+    def _foreign(self, run: str) -> None:
+        self._tasks_changed()
+
+    def _tasks_changed(self) -> None:
+        self._run_wanted = True
+        if self._poke is not None:
+            self._poke.set()
+
+    async def _call(self, function: Callable[..., T], *args: Any) -> T | None:
+        """A blocking call on a worker thread; None if it failed (logged)."""
+        assert self._loop is not None
+        try:
+            return await self._loop.run_in_executor(self.pool, function, *args)
+        except Stopped:
+            raise asyncio.CancelledError from None
+        except RecordError as e:
+            log.debug("%s: %s", getattr(function, "__name__", "call"), e)
+        except Exception:
+            log.exception("asking for %s failed", getattr(function, "__name__", "data"))
+        return None
+
+    async def _keep_up(self) -> None:
+        """Ask for what is not published: the world (until the simulator answers), the run
+        (now and then, and when a task event or another run's record was heard), what
+        happened before the view started, and the occupancy grid while pages are open."""
+        assert self._loop is not None and self._poke is not None
+        loop = self._loop
+        next_world = next_run = next_grid = 0.0
+        caught_up = False
+        while True:
+            now = loop.time()
+            if self.live.world is None and now >= next_world:
+                world = await self._call(self.sources.world)
+                if world is not None:
+                    self.live.on_world(world)
+                next_world = loop.time() + WORLD_RETRY
+            if self._run_wanted or now >= next_run:
+                self._run_wanted = False
+                info = await self._call(self.sources.run)
+                next_run = loop.time() + RUN_EVERY
+                if info is not None:
+                    changed = self.live.on_run(info)
+                    if changed or not caught_up:
+                        await self._catch_up(info)
+                        caught_up = True
+            if self.pages and now >= next_grid:
+                self.live.on_occupancy(await self._call(self.sources.occupancy))
+                next_grid = loop.time() + OCCUPANCY_EVERY
+            self._wake_pages()
+            self._poke.clear()
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._poke.wait(), 0.5)
+
+    async def _catch_up(self, info: RunInfo) -> None:
+        """What the run did before the view heard it: its task events, the learned model,
+        and the path of its last decisions."""
+        for event in await self._call(self.sources.tasks) or []:
+            if event.run == info.run:
+                self.live.on_task(event)
+        model = await self._call(self.sources.model)
+        if model is not None:
+            self.live.on_model(model)
+        if info.decisions:
+            first = max(1, info.decisions - HISTORY + 1)
+            poses = await self._call(self.sources.history, first, info.decisions)
+            if poses:
+                self.live.history(poses)
+
+    # ----------------------------------------------------------------- HTTP
+
+    @web.middleware
+    async def _guard(self, request: web.Request,
+                     handler: Callable[[web.Request], Awaitable[web.StreamResponse]]
+                     ) -> web.StreamResponse:  # fmt: skip
+        """Refuses other hosts' names on loopback (DNS rebinding), asks for the login when a
+        password is set, and gives every response the headers that keep the page to itself."""
+        try:
+            if not self._host_ok(request.host):
+                raise web.HTTPMisdirectedRequest(text="this live view answers to its own "
+                                                 "address only")  # fmt: skip
+            if (self.password is not None and request.match_info.http_exception is None
+                    and request.path not in PUBLIC and not self._logged_in(request)):  # fmt: skip
+                if request.path == "/":
+                    raise web.HTTPSeeOther("/login")
+                raise web.HTTPUnauthorized(text="log in first (/login)")
+            response = await handler(request)
+        except web.HTTPException as e:
+            self._headers(e, request)
+            raise
+        if not response.prepared:
+            self._headers(response, request)
+        return response
+
+    def _host_ok(self, host: str) -> bool:
+        if not _HOST_CHARS.match(host or ""):
+            return False
+        if not self.loopback:
+            return True
+        name = host[1:].partition("]")[0] if host.startswith("[") else host.rpartition(":")[0]
+        return (name or host) in LOOPBACK or (name or host).startswith("127.")
+
+    def _headers(self, response: web.StreamResponse, request: web.Request) -> None:
+        host = request.host if _HOST_CHARS.match(request.host or "") else ""
+        sockets = f" ws://{host}" if host else ""
+        response.headers["Content-Security-Policy"] = (
+            "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; "
+            f"connect-src 'self'{sockets}; form-action 'self'; frame-ancestors 'none'; "
+            "base-uri 'none'"
+        )
+        response.headers["X-Content-Type-Options"] = "nosniff"
+        response.headers["Referrer-Policy"] = "no-referrer"
+        response.headers["Cache-Control"] = "no-store"
+
+    def _logged_in(self, request: web.Request) -> bool:
+        return self.sessions.valid(request.cookies.get(COOKIE), time.monotonic())
+
+    async def _asset(self, request: web.Request) -> web.Response:
+        body, kind = self.assets[request.path]
+        return web.Response(body=body, content_type=kind, charset="utf-8")
+
+    def _login_html(self, message: str = "") -> bytes:
+        body, _ = self.assets["/login"]
+        if message:
+            body = body.replace(b"<!--message-->", message.encode())
+        return body
+
+    async def _login_page(self, request: web.Request) -> web.Response:
+        if self.password is None or self._logged_in(request):
+            raise web.HTTPSeeOther("/")
+        return web.Response(body=self._login_html(), content_type="text/html", charset="utf-8")
+
+    async def _login(self, request: web.Request) -> web.Response:
+        if self.password is None:
+            raise web.HTTPSeeOther("/")
+        now = time.monotonic()
+        wait = self.throttle.wait(now)
+        if wait > 0:
+            response = web.Response(
+                status=429, content_type="text/html", charset="utf-8",
+                body=self._login_html(f"Too many wrong passwords: try again in {wait:.0f} s."),
+            )  # fmt: skip
+            response.headers["Retry-After"] = str(max(1, round(wait)))
+            return response
+        form = await request.post()
+        given = form.get("password")
+        if not isinstance(given, str) or not password_matches(given, self.password):
+            self.throttle.failed(now)
+            return web.Response(status=401, content_type="text/html", charset="utf-8",
+                                body=self._login_html("That is not the password."))  # fmt: skip
+        response = web.HTTPSeeOther("/")
+        response.set_cookie(COOKIE, self.sessions.open(now), httponly=True, samesite="Strict",
+                            path="/", max_age=int(self.sessions.lifetime))  # fmt: skip
+        raise response
+
+    async def _logout(self, request: web.Request) -> web.Response:
+        self.sessions.close(request.cookies.get(COOKIE))
+        response = web.HTTPSeeOther("/login" if self.password is not None else "/")
+        response.del_cookie(COOKIE, path="/")
+        raise response
+
+    # ----------------------------------------------------------------- the page's socket
+
+    async def _socket(self, request: web.Request) -> web.WebSocketResponse:
+        origin = request.headers.get("Origin")
+        if origin is not None and origin.partition("://")[2] != request.host:
+            raise web.HTTPForbidden(text="a page of another site may not open this socket")
+        if len(self.pages) >= MAX_PAGES:
+            raise web.HTTPServiceUnavailable(text=f"{MAX_PAGES} pages are open already")
+        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE, heartbeat=20.0, compress=False)
+        await ws.prepare(request)
+        page = Page(ws, self.live.open_page())
+        page.wake.set()
+        self.pages.add(page)
+        sender = asyncio.create_task(self._send(page))
+        try:
+            async for message in ws:
+                if message.type == WSMsgType.TEXT:
+                    self._received(page, message.data)
+                elif message.type == WSMsgType.BINARY:
+                    self._reply(page, _error(None, "binary_message",
+                                             "message: send JSON text, not binary"))  # fmt: skip
+                else:  # an error (a message over the limit closes the socket with 1009)
+                    break
+        finally:
+            sender.cancel()
+            for task in list(page.tasks):
+                task.cancel()
+            self.pages.discard(page)
+            self.live.close_page(page.outbox)
+        return ws
+
+    async def _send(self, page: Page) -> None:
+        assert self._loop is not None
+        loop = self._loop
+        last = 0.0
+        try:
+            while not page.ws.closed:
+                await page.wake.wait()
+                page.wake.clear()
+                delay = last + FRAME_INTERVAL - loop.time()
+                if delay > 0:
+                    await asyncio.sleep(delay)  # pacing the frames, not synchronising
+                last = loop.time()
+                for message in self.live.take(page.outbox):
+                    if message["type"] == "snapshot":
+                        message["login"] = self.password is not None
+                    text = self._encoder.encode(message).decode()
+                    await asyncio.wait_for(page.ws.send_str(text), SEND_TIMEOUT)
+        except TimeoutError:
+            log.warning("a page took nothing for %.0f s; closing it", SEND_TIMEOUT)
+            await page.ws.close(code=1013, message=b"too slow")
+        except (ConnectionError, RuntimeError):
+            pass  # the page went away
+
+    def _reply(self, page: Page, message: dict[str, Any]) -> None:
+        page.outbox.add_reply(message)
+        page.wake.set()
+
+    def _received(self, page: Page, data: str) -> None:
+        try:
+            ask = self._asks.decode(data)
+        except msgspec.ValidationError as e:
+            text = str(e)
+            field = text.rsplit("`$.", 1)[1].rstrip("`") if "`$." in text else None
+            code = "unknown_message" if field == "type" else "invalid_message"
+            self._reply(page, _error(_ident(data), code, f"{field or 'message'}: "
+                                     f"{text.split(' - at ')[0]}", field))  # fmt: skip
+            return
+        except msgspec.DecodeError as e:
+            self._reply(page, _error(None, "malformed_json", f"message: not JSON ({e})"[:200]))
+            return
+        if page.asking >= ASKS_PER_PAGE or self.asking >= ASKS_IN_ALL:
+            self._reply(page, _error(ask.id, "busy", "question: wait for the answers already "
+                                     "asked for"))  # fmt: skip
+            return
+        task = asyncio.create_task(self._answer(page, ask))
+        page.tasks.add(task)
+        task.add_done_callback(page.tasks.discard)
+
+    async def _answer(self, page: Page, ask: Ask) -> None:
+        assert self._loop is not None
+        page.asking += 1
+        self.asking += 1
+        try:
+            request = explain_request(ask, self.live.pose_of, self.live.robot)
+            payload = await self._loop.run_in_executor(self.pool, self.sources.explain, request)
+            asked: dict[str, object] = {"question": request.question,
+                                        "decision": request.decision,
+                                        "alternative": request.alternative}  # fmt: skip
+            if request.question == "what_if":
+                asked.update(x=request.x, y=request.y, theta=request.theta)
+            message: dict[str, Any] = {"type": "answer", "id": ask.id, "asked": asked,
+                                       "explanation": msgspec.Raw(payload)}  # fmt: skip
+        except RecordError as e:
+            message = _error(ask.id, e.code, e.message, e.field)
+        except (Stopped, asyncio.CancelledError):
+            return
+        except Exception as e:
+            log.exception("a question failed")
+            message = _error(ask.id, "internal", f"{type(e).__name__}: {e}")
+        finally:
+            page.asking -= 1
+            self.asking -= 1
+        self._reply(page, message)
+
+
+def _wake(loop: asyncio.AbstractEventLoop, drain: Callable[[], None]) -> None:
+    loop.call_soon_threadsafe(drain)
+
+
+def _ident(data: str) -> int | None:
+    """The id of a message that did not pass the checks, if it has a plain one."""
+    try:
+        value = msgspec.json.decode(data[:MAX_MESSAGE])
+    except msgspec.DecodeError:
+        return None
+    ident = value.get("id") if isinstance(value, dict) else None
+    return ident if isinstance(ident, int) and not isinstance(ident, bool) else None
