@@ -19,7 +19,7 @@ from common.exit_codes import DESCRIPTIONS, INTERRUPTED, OK
 
 #: subcommand -> (module with add_arguments and main, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "up": ("services.ops.deploy:up", "start the router and the four services in the background"),
+    "up": ("services.ops.deploy:up", "start the router and the services in the background"),
     "down": ("services.ops.deploy:down", "stop what `whynav up` started"),
     "status": ("services.ops.deploy:status", "say what `whynav up` started and what still runs"),
     "demo": ("services.ops.demo", "the whole system on the default world, explained live"),
@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "controller": ("services.controller.service", "the SemaFORR controller service"),
     "spatial-model": ("services.spatial_model.service", "the spatial-model learner service"),
     "why": ("services.why.service", "the Why explanation service"),
+    "dashboard": ("services.dashboard.service", "the live view: a web page of the robot and why"),
     "router": ("services.ops.router", "the Zenoh router the services join"),
     "secure": (
         "services.ops.secure",

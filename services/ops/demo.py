@@ -18,7 +18,13 @@ import msgspec
 
 from common.exit_codes import FAILED, INTERRUPTED, OK
 from common.records import Explanation, TaskEvent
-from services.ops.deploy import StackError, add_up_arguments, how_to_ask, interrupt_on_sigterm
+from services.ops.deploy import (
+    StackError,
+    add_up_arguments,
+    how_to_ask,
+    interrupt_on_sigterm,
+    live_view,
+)
 from services.ops.deploy import options_from as stack_options
 from services.ops.stack import RUNS, StackOptions, free_port
 from services.ops.watch import Watch, watched
@@ -180,6 +186,7 @@ def main(args: argparse.Namespace) -> int:
             logs = stack.run_folder / "logs"
             show.line("up. Meanwhile, from another terminal:")
             print(how_to_ask(stack.endpoint, options.robot), flush=True)
+            print(live_view(stack).replace("live view:", "or watch in a browser:"), flush=True)
             follow(watch, show, tally, began + args.timeout)
             show.line("stopping everything ...")
     except StackError as e:

@@ -24,6 +24,7 @@ from common.zenoh_conf import DEFAULT_PORT, _endpoint_argument, robot_name
 from services.controller.profile import PROFILES as CONTROLLER_PROFILES
 from services.ops.secure import SecureDeployment, prepare
 from services.ops.stack import (
+    DASHBOARD_PASSWORD,
     RUNS,
     SERVICES,
     Folder,
@@ -126,6 +127,18 @@ def add_up_arguments(parser: argparse.ArgumentParser) -> None:
         "(docs/security.md); secrets are made on first use under runs/up-PORT/secure/",
     )  # fmt: skip
     parser.add_argument(
+        "--http", type=int, default=0, metavar="PORT",
+        help="the live view's web page on this port (default 0: a free one; up prints its "
+        "address)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--http-host", default="127.0.0.1", metavar="ADDRESS",
+        help="the address the live view is served on (default: %(default)s, this machine only)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--no-dashboard", action="store_true", help="leave the live view (the web page) out"
+    )
+    parser.add_argument(
         "--resume",
         nargs="?",
         const="latest",
@@ -149,6 +162,8 @@ def options_from(args: argparse.Namespace) -> StackOptions:
         why_profile=args.why_profile,
         resume=args.resume,
         secure=args.secure,
+        http=None if args.no_dashboard else args.http,
+        http_host=args.http_host,
     )
 
 
@@ -255,6 +270,7 @@ def start(options: StackOptions, path: Path, *, owned: bool = False) -> Stack:
             f"--port (or --port 0 for any free one)",
             IN_USE,
         )
+    options = _live_view_port(options)
     secured = _secure(options, path)
     run, resumed = _pick_run(folder, options.resume)
     plan = make_plan(options, run, folder.run_folder(run), secured)
@@ -270,6 +286,23 @@ def start(options: StackOptions, path: Path, *, owned: bool = False) -> Stack:
     )
     folder.save(supervisor={"pid": supervisor.pid, "started": time.time()})
     return Stack(folder, options, run, resumed, supervisor, secured)
+
+
+def _live_view_port(options: StackOptions) -> StackOptions:
+    """The live view's port chosen now (so a restarted live view keeps its address), or
+    StackError if the one asked for is taken."""
+    if options.http is None or "dashboard" not in options.services:
+        return options
+    if options.http == 0:
+        return StackOptions(**{**options.__dict__, "http": free_port(options.http_host)})
+    if not 0 < options.http < 65536:
+        raise StackError(f"--http {options.http}: not a port (1-65535, or 0 for a free one)",
+                         USAGE)  # fmt: skip
+    if port_in_use(options.http, options.http_host):
+        raise StackError(f"--http {options.http}: the port is in use; choose another (or 0 "
+                         "for any free one), or leave the live view out with --no-dashboard",
+                         IN_USE)  # fmt: skip
+    return options
 
 
 def _secure(options: StackOptions, path: Path) -> SecureDeployment | None:
@@ -376,7 +409,7 @@ def add_beside(options: StackOptions, path: Path, timeout: float = READY_TIMEOUT
                          f"with deploy/down.sh {_down_flags(options)} first", IN_USE)  # fmt: skip
     plan = msgspec.json.decode(folder.plan_file.read_bytes(), type=Plan)
     run = str(state.get("run"))
-    same = StackOptions(**{**options.__dict__, "router": plan.endpoint})
+    same = _live_view_port(StackOptions(**{**options.__dict__, "router": plan.endpoint}))
     extra = make_plan(same, run, Path(plan.run_folder))
     for name in wanted:
         plan.commands[name] = extra.commands[name]
@@ -435,8 +468,20 @@ def main_up(args: argparse.Namespace) -> int:
         if options.router is None:
             print("  the router listens on loopback only, without authentication")
         print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot))
+    print(live_view(stack))
     print(f"status: deploy/status.sh    stop: deploy/down.sh {_down_flags(options)}")
     return OK
+
+
+def live_view(stack: Stack) -> str:
+    """Where the live view is (and its password, secured), in a line or two."""
+    url = stack.options.url
+    if url is None:
+        return "  live view: left out (--no-dashboard)"
+    line = f"  live view: {url}"
+    if stack.secure is not None:
+        line += f"\n    its password is in {stack.secure.folder / DASHBOARD_PASSWORD}"
+    return line
 
 
 def _supervised(path: Path) -> bool:

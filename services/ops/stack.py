@@ -24,13 +24,16 @@ from services.ops.secure import SecureDeployment
 
 RUNS = Path("runs")
 #: The services of a deployment, in starting order; the controller comes last so that
-#: everything that listens to it is there before its first decision.
-SERVICES: Final = ("sim", "spatial_model", "why", "controller")
+#: everything that listens to it (the live view too) is there before its first decision.
+SERVICES: Final = ("sim", "spatial_model", "why", "dashboard", "controller")
 #: Their `whynav` subcommands.
 COMMANDS: Final = {"sim": "sim", "spatial_model": "spatial-model", "why": "why",
-                   "controller": "controller", "router": "router"}  # fmt: skip
+                   "dashboard": "dashboard", "controller": "controller",
+                   "router": "router"}  # fmt: skip
 #: Stopping order: who uses others goes first.
-STOP_ORDER: Final = ("controller", "why", "spatial_model", "sim", "router")
+STOP_ORDER: Final = ("controller", "dashboard", "why", "spatial_model", "sim", "router")
+#: The file, in a secured deployment's secrets folder, of the live view's password.
+DASHBOARD_PASSWORD: Final = "dashboard-web.password"
 #: What a process marks its command line with, so a pid is known to be ours.
 MARK: Final = "services.ops.cli"
 
@@ -56,6 +59,9 @@ class StackOptions:
     resume: str | None = None
     #: TLS, passwords and access control (services/ops/secure.py).
     secure: bool = False
+    #: The live view's HTTP port (0: a free one, chosen at start), or None: no live view.
+    http: int | None = None
+    http_host: str = "127.0.0.1"
 
     @property
     def endpoint(self) -> str:
@@ -63,7 +69,16 @@ class StackOptions:
 
     @property
     def services(self) -> tuple[str, ...]:
-        return tuple(s for s in SERVICES if self.only is None or s in self.only)
+        return tuple(s for s in SERVICES if (self.only is None or s in self.only)
+                     and (s != "dashboard" or self.http is not None))  # fmt: skip
+
+    @property
+    def url(self) -> str | None:
+        """The live view's address, once its port is chosen."""
+        if self.http is None or not self.http or "dashboard" not in self.services:
+            return None
+        host = "127.0.0.1" if self.http_host in ("0.0.0.0", "::") else self.http_host
+        return f"http://{f'[{host}]' if ':' in host else host}:{self.http}/"
 
 
 class Plan(msgspec.Struct, kw_only=True):
@@ -99,6 +114,10 @@ def make_plan(
                           str(run_folder / "model")],
         "why": ["why", *joining("why"), "--profile", options.why_profile, "--run-dir",
                 str(run_folder / "why")],
+        "dashboard": ["dashboard", *joining("dashboard"), "--http", str(options.http or 0),
+                      "--http-host", options.http_host,
+                      *(["--password-file", str(secure.folder / DASHBOARD_PASSWORD)]
+                        if secure is not None else [])],
         "controller": ["controller", *joining("controller"), "--targets", options.targets,
                        "--seed", str(options.seed), "--run-dir", str(run_folder / "controller"),
                        "--run", run, "--linger", "--profile", options.profile,
@@ -259,7 +278,8 @@ def log_tail(path: Path, chars: int = 2000) -> str:
 def port_in_use(port: int, host: str = "127.0.0.1") -> bool:
     """Something listens on the port (or holds it): binding it fails. Connections of an
     earlier router still closing (TIME_WAIT) do not count, as they don't stop a router."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
@@ -284,7 +304,8 @@ def wait_for_port(port: int, timeout: float, still_trying: Callable[[], bool],
     return False
 
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
+def free_port(host: str = "127.0.0.1") -> int:
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as s:
+        s.bind((host, 0))
         return int(s.getsockname()[1])

@@ -122,7 +122,7 @@ def test_sigterm_to_an_experiment_mid_run_leaves_nothing_running(tmp_path: Path)
         assert time.monotonic() < deadline, "the experiment never got going"
         time.sleep(0.1)
     pids = pids_of(out / "stack")
-    assert set(pids) == {"supervisor", *STOP_ORDER}
+    assert set(pids) == {"supervisor", *STOP_ORDER} - {"dashboard"}  # no live view in a batch
     experiment.send_signal(signal.SIGTERM)
     _, err = experiment.communicate(timeout=60)
     assert experiment.returncode == INTERRUPTED, err
