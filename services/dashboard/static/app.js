@@ -105,7 +105,7 @@ function setOccupancy(grid) {
     for (let i = 0; i < bytes.length; i++) {
       const row = grid.height - 1 - Math.floor(i / grid.width);   // y grows upwards
       const at = 4 * (row * grid.width + (i % grid.width));
-      const shade = bytes[i] === 2 ? [60, 60, 70, 200] : bytes[i] === 1 ? [235, 245, 235, 255]
+      const shade = bytes[i] === 2 ? [70, 80, 90, 255] : bytes[i] === 1 ? [235, 245, 235, 255]
         : [0, 0, 0, 0];
       image.data.set(shade, at);
     }

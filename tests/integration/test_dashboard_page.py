@@ -1,0 +1,254 @@
+"""The live view as a process against a router and a stand-in robot made by the test: what it
+draws of records no controller here makes yet (a tier-2 plan, an occupancy grid), and how
+its web side takes hostile HTTP and WebSocket input while it goes on serving."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import aiohttp
+import msgspec
+import pytest
+import zenoh
+
+from common.keys import Keys
+from common.records import (
+    Answers,
+    DecisionRecord,
+    Explanation,
+    OccupancyGrid,
+    Plan,
+    Pose,
+    SensorState,
+    Waypoint,
+)
+from services.ops.launch import Processes, client, free_port, router, wait_alive
+from services.sim.world import default_world
+from tests.integration.browser import chromium, count_colour, open_page
+
+ROBOT = "standin"
+PLAN_COLOUR = (150, 40, 170)
+OCCUPIED_COLOUR = (70, 80, 90)
+
+
+@dataclass
+class Standin:
+    """A router, the live view, and a session that plays the robot's services."""
+
+    url: str
+    session: zenoh.Session
+    keys: Keys
+    processes: Processes
+    grid: list[OccupancyGrid | None]
+
+
+def _serve(session: zenoh.Session, key: str, reply: Any, stop: threading.Event) -> None:
+    """Answer a key from a thread of its own (never in a callback)."""
+    queryable = session.declare_queryable(key)
+
+    def work() -> None:
+        while not stop.is_set():
+            try:
+                query = queryable.recv()
+            except Exception:
+                return
+            payload = reply()
+            if payload is not None:
+                query.reply(query.key_expr, payload)
+            query.drop()
+
+    threading.Thread(target=work, daemon=True).start()
+
+
+@pytest.fixture(scope="module")
+def standin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Standin]:
+    logs = tmp_path_factory.mktemp("standin")
+    keys = Keys(ROBOT)
+    port = free_port()
+    grid: list[OccupancyGrid | None] = [None]
+    stop = threading.Event()
+    with router(logs) as (endpoint, processes), client(endpoint) as session:
+        world = default_world().to_json()
+        _serve(session, keys.sim_world, lambda: world, stop)
+
+        def occupancy() -> bytes | None:
+            return None if grid[0] is None else msgspec.msgpack.encode(grid[0])
+
+        _serve(session, keys.controller_occupancy, occupancy, stop)
+        processes.start("dashboard", "dashboard", "--router", endpoint, "--robot", ROBOT,
+                        "--http", str(port))  # fmt: skip
+        wait_alive(session, keys, "dashboard", processes)
+        try:
+            yield Standin(f"http://127.0.0.1:{port}/", session, keys, processes, grid)
+        finally:
+            stop.set()
+
+
+def decision(n: int, plan: Plan | None) -> bytes:
+    record = DecisionRecord(decision=n, tier="tier3", chosen="forward:1",
+                            candidates=["pause", "forward:1"], pose=(2.0 + 0.1 * n, 8.0, 0.0),
+                            target=(30.0, 9.0), run="standin-run", task=0, plan=plan)  # fmt: skip
+    return msgspec.msgpack.encode(record)
+
+
+def explanation(n: int) -> bytes:
+    return msgspec.msgpack.encode(Explanation(
+        decision=n, question="all", profile="paper", tier="tier3", text="",
+        answers=Answers(why=f"Because of reason {n}.", confidence="I'm sure."),
+        run="standin-run", task=0, pose=(2.0 + 0.1 * n, 8.0, 0.0), action="forward:1"))  # fmt: skip
+
+
+def test_the_plan_of_a_tier_2_decision_is_drawn_and_its_layer_switches_it_off(
+    standin: Standin,
+) -> None:
+    route = [Waypoint(10.0, 8.0, "doorway"), Waypoint(20.0, 12.0, "corner")]
+    plan = Plan(id=1, planner="distance", current=0, length=30.0, waypoints=route)
+    with chromium() as browser:
+        watched = open_page(browser, standin.url)
+        page = watched.page
+        page.wait_for_function("() => !document.getElementById('status').textContent"
+                               ".startsWith('connecting')")  # fmt: skip
+        standin.session.put(standin.keys.sim_state, msgspec.msgpack.encode(SensorState(
+            pose=Pose(2.5, 8.0, 0.0), ranges=[5.0] * 10, angle_min=-1.0, angle_increment=0.2,
+            range_max=25.0, time=1.0, seq=1)))  # fmt: skip
+        for n in range(1, 6):
+            standin.session.put(standin.keys.controller_decision, decision(n, plan))
+            standin.session.put(standin.keys.why_explanation, explanation(n))
+        page.wait_for_selector('#feed li[data-decision="5"]')
+        assert page.inner_text('#feed li[data-decision="5"]').endswith("Because of reason 5.")
+        assert count_colour(page, PLAN_COLOUR, 20) > 100
+        page.uncheck("#layer-plan")
+        assert count_colour(page, PLAN_COLOUR, 20) == 0
+        page.check("#layer-plan")
+        standin.session.put(standin.keys.controller_decision, decision(6, None))
+        page.wait_for_function("() => true")
+        deadline = time.monotonic() + 10
+        while count_colour(page, PLAN_COLOUR, 20) > 0:  # the plan is gone with the next record
+            assert time.monotonic() < deadline, "the finished plan is still drawn"
+        assert not watched.outside() and not watched.errors, (watched.outside(), watched.errors)
+
+
+def test_the_occupancy_grid_is_drawn_once_the_controller_serves_one(standin: Standin) -> None:
+    with chromium() as browser:
+        page = open_page(browser, standin.url).page
+        page.wait_for_function("() => document.getElementById('layer-notes').textContent"
+                               ".includes('No occupancy grid')")  # fmt: skip
+        before = count_colour(page, OCCUPIED_COLOUR, 6)
+        cells = bytes([2 if (i // 40) % 2 else 1 for i in range(40 * 40)])
+        standin.grid[0] = OccupancyGrid(origin_x=1.0, origin_y=1.0, resolution=0.25, width=40,
+                                        height=40, cells=cells, revision=1)  # fmt: skip
+        page.wait_for_function("() => document.getElementById('layer-notes').textContent === ''",
+                               timeout=15_000)  # fmt: skip
+        drawn = count_colour(page, OCCUPIED_COLOUR, 6)
+        assert drawn > before + 1000
+        page.uncheck("#layer-occupancy")
+        assert count_colour(page, OCCUPIED_COLOUR, 6) <= before + 50
+        standin.grid[0] = None
+
+
+# ----------------------------------------------------------------------------- hostile input
+
+
+def run(coroutine: Any) -> Any:
+    return asyncio.run(coroutine)
+
+
+async def _get(url: str, method: str = "GET", **options: Any) -> tuple[int, str]:
+    async with aiohttp.ClientSession() as http, http.request(method, url, **options) as reply:
+        return reply.status, await reply.text()
+
+
+async def _socket_exchange(url: str, messages: list[Any]) -> list[dict[str, Any]]:
+    """Send each message and collect the replies that are not frames or snapshots."""
+    answers: list[dict[str, Any]] = []
+    async with aiohttp.ClientSession() as http, http.ws_connect(url + "ws") as ws:
+        for message in messages:
+            if isinstance(message, bytes):
+                await ws.send_bytes(message)
+            else:
+                await ws.send_str(message)
+            while True:
+                received = await ws.receive(timeout=10)
+                data = json.loads(received.data)
+                if data["type"] not in ("snapshot", "frame", "world", "model", "occupancy"):
+                    answers.append(data)
+                    break
+    return answers
+
+
+def test_unknown_paths_methods_and_hosts_are_refused(standin: Standin) -> None:
+    for path in ("nope", "static/../../etc/passwd", "app.js/x", "%2e%2e/%2e%2e/etc/passwd"):
+        status, _ = run(_get(standin.url + path))
+        assert status == 404, path
+    assert run(_get(standin.url, "POST"))[0] == 405
+    status, text = run(_get(standin.url, headers={"Host": "rebind.example:80"}))
+    assert status == 421 and "own address" in text
+    status, page = run(_get(standin.url))
+    assert status == 200 and "/app.js" in page
+
+
+def test_a_socket_from_another_site_is_refused(standin: Standin) -> None:
+    async def attempt() -> int:
+        async with aiohttp.ClientSession() as http:
+            try:
+                async with http.ws_connect(standin.url + "ws",
+                                           headers={"Origin": "http://evil.example"}):  # fmt: skip
+                    return 101
+            except aiohttp.WSServerHandshakeError as e:
+                return e.status
+
+    assert run(attempt()) == 403
+
+
+def test_bad_messages_are_answered_with_an_error_naming_what_is_wrong(standin: Standin) -> None:
+    answers = run(_socket_exchange(standin.url, [
+        "not json at all",
+        json.dumps({"type": "teleport", "id": 3}),
+        json.dumps({"type": "ask", "id": 4, "alternatve": "left"}),
+        json.dumps({"type": "ask", "id": 5, "text": "w" * 500}),
+        json.dumps({"type": "ask", "id": 6, "text": "make me a sandwich"}),
+        json.dumps({"type": "ask", "id": 7, "question": "what_if", "x": 1e300, "y": 2}),
+        b"\x00\x01 binary",
+        json.dumps({"type": "ask", "id": 8, "question": "why", "decision": 1}),
+    ]))  # fmt: skip
+    codes = [(a.get("id"), a["error"]) for a in answers]
+    assert codes[:7] == [(None, "malformed_json"), (3, "unknown_message"), (4, "invalid_message"),
+                         (5, "invalid_message"), (6, "unknown_question"), (7, "bad_parameter"),
+                         (None, "binary_message")]  # fmt: skip
+    assert "alternatve" in answers[2]["message"] and "text" in answers[3]["message"]
+    assert all(len(a["message"]) <= 400 for a in answers)
+    assert answers[7]["id"] == 8 and answers[7]["type"] == "error"  # no Why service here
+    assert answers[7]["error"] == "no_why"
+
+
+def test_a_huge_message_closes_only_that_socket_and_the_view_goes_on(standin: Standin) -> None:
+    async def huge() -> int | None:
+        async with aiohttp.ClientSession() as http, http.ws_connect(standin.url + "ws") as ws:
+            await ws.send_str(json.dumps({"type": "ask", "id": 1, "text": "x" * 2_000_000}))
+            while True:
+                received = await ws.receive(timeout=10)
+                if received.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED,
+                                     aiohttp.WSMsgType.CLOSING):  # fmt: skip
+                    return ws.close_code
+
+    assert run(huge()) == 1009  # message too big
+    answers = run(_socket_exchange(standin.url, ["{}"]))
+    assert answers[0]["error"] == "invalid_message"
+    assert run(_get(standin.url))[0] == 200
+    assert standin.processes.running["dashboard"].poll() is None
+
+
+def test_a_page_is_served_complete_from_the_package_and_needs_nothing_else(
+    standin: Standin, tmp_path: Path
+) -> None:
+    for asset in ("", "app.js", "style.css", "favicon.svg"):
+        status, text = run(_get(standin.url + asset))
+        assert status == 200 and "http://" not in text.replace("http://www.w3.org", ""), asset
+        assert "https://" not in text, asset
