@@ -253,6 +253,15 @@ class LiveView:
         x, y, theta = self.state["pose"]
         return float(x), float(y), float(theta)
 
+    @property
+    def target(self) -> tuple[float, float] | None:
+        """The target under way, or after the mission the last one (a what-if needs one)."""
+        for event in reversed(self.tasks):
+            if event["target"] is not None:
+                x, y = event["target"]
+                return float(x), float(y)
+        return None
+
     def on_state(self, state: SensorState) -> None:
         view = state_view(state)
         self.state = view

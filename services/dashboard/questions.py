@@ -112,10 +112,11 @@ def _check(name: str, value: float, limit: float) -> float:
     return value
 
 
-def explain_request(ask: Ask, pose_of: PoseOf,
-                    robot: tuple[float, float, float] | None) -> ExplainRequest:  # fmt: skip
+def explain_request(ask: Ask, pose_of: PoseOf, robot: tuple[float, float, float] | None,
+                    target: tuple[float, float] | None = None) -> ExplainRequest:  # fmt: skip
     """The explain query for a page's question. A what-if with no pose is asked at the pose
-    of the decision it is about (or else where the robot is now), facing as it faced."""
+    of the decision it is about (or else where the robot is now), facing as it faced; it
+    heads for `target` (the one under way, or the mission's last once it is done)."""
     question, alternative, rest = ask.question or "", ask.alternative, ""
     if ask.text is not None:
         question, typed_alternative, rest = typed(ask.text)
@@ -151,4 +152,4 @@ def explain_request(ask: Ask, pose_of: PoseOf,
         theta = robot[2] if robot is not None else 0.0
     return ExplainRequest(question="what_if", x=_check("x", x, COORDINATE_LIMIT),
                           y=_check("y", y, COORDINATE_LIMIT),
-                          theta=_check("theta", theta, HEADING_LIMIT))  # fmt: skip
+                          theta=_check("theta", theta, HEADING_LIMIT), target=target)  # fmt: skip

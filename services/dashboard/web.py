@@ -440,7 +440,7 @@ class LiveServer:
         page.asking += 1
         self.asking += 1
         try:
-            request = explain_request(ask, self.live.pose_of, self.live.robot)
+            request = explain_request(ask, self.live.pose_of, self.live.robot, self.live.target)
             payload = await self._loop.run_in_executor(self.pool, self.sources.explain, request)
             asked: dict[str, object] = {"question": request.question,
                                         "decision": request.decision,

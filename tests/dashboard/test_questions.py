@@ -139,3 +139,9 @@ def test_any_typed_text_is_a_question_or_a_refusal_naming_the_field(text: str) -
     else:
         assert request.question in ("why", "why_not", "confidence", "what_if", "all", "plan",
                                     "route")  # fmt: skip
+
+
+def test_a_what_if_heads_for_the_target_given() -> None:
+    request = explain_request(Ask(id=12, question="what_if", x=1.0, y=2.0), no_pose, None,
+                              (30.0, 9.0))  # fmt: skip
+    assert request.target == (30.0, 9.0) and request.theta == 0.0

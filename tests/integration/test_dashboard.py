@@ -1,0 +1,210 @@
+"""The live view in a real headless browser, over a whole deployment (router, simulator,
+learner, Why, the live view and the controller as processes): the page follows the mission
+from its first decision, answers a click on a decision and on the map, takes typed
+questions, switches layers, and asks nothing of any machine but this one."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import msgspec
+import pytest
+import zenoh
+
+from common.keys import Keys
+from common.records import RunInfo
+from services.ops.deploy import Stack, running
+from services.ops.launch import client
+from services.ops.stack import StackOptions, free_port
+from services.sim.world import default_world
+from tests.integration.browser import (
+    Watched,
+    canvas_image,
+    chromium,
+    count_colour,
+    open_page,
+    skip_without_browser,
+    world_to_page,
+)
+
+TARGETS = 2
+SHOWN_ACTION = (20, 140, 120)
+PATH_COLOUR = (70, 90, 200)
+
+
+@dataclass
+class Live:
+    stack: Stack
+    session: zenoh.Session
+    keys: Keys
+    watched: Watched
+    browser: Any
+
+    @property
+    def page(self) -> Any:
+        return self.watched.page
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Live]:
+    skip_without_browser()
+    options = StackOptions(port=free_port(), robot="live", first=TARGETS, http=0)
+    keys = Keys(options.robot)
+    held: dict[str, Watched] = {}
+    with chromium() as browser:
+
+        def open_before_the_first_decision(stack: Stack) -> None:
+            assert stack.options.url is not None
+            held["page"] = open_page(browser, stack.options.url)
+            held["page"].page.wait_for_selector("#status.live")
+
+        with running(options, tmp_path_factory.mktemp("live"),
+                     before_controller=open_before_the_first_decision) as stack:  # fmt: skip
+            with client(stack.endpoint) as session:
+                live = Live(stack, session, keys, held["page"], browser)
+                live.page.wait_for_function(
+                    "() => document.getElementById('progress-text').textContent"
+                    ".includes('mission done')", timeout=600_000)  # fmt: skip
+                last = run_info(live).decisions
+                live.page.wait_for_selector(f'#feed li[data-decision="{last}"]', timeout=60_000)
+                yield live
+
+
+def run_info(live: Live) -> RunInfo:
+    for reply in live.session.get(live.keys.controller_run, timeout=10):
+        if reply.ok is not None:
+            return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=RunInfo)
+    raise AssertionError("the controller did not say what it did")
+
+
+def why(live: Live, decision: int) -> dict[str, Any]:
+    selector = f"{live.keys.why_explain}?decision={decision};question=all"
+    for reply in live.session.get(selector, timeout=10):
+        if reply.ok is not None:
+            answer: dict[str, Any] = json.loads(reply.ok.payload.to_bytes())
+            return answer
+    raise AssertionError(f"Why did not explain decision {decision}")
+
+
+def feed_ids(page: Any) -> list[int]:
+    ids = page.eval_on_selector_all("#feed li[data-decision]",
+                                         "lines => lines.map(l => Number(l.dataset.decision))")  # fmt: skip
+    return [int(n) for n in ids]
+
+
+def test_the_feed_followed_the_whole_mission_newest_first_and_bounded(live: Live) -> None:
+    info = run_info(live)
+    ids = feed_ids(live.page)
+    assert ids[0] == info.decisions
+    assert ids == sorted(ids, reverse=True) and len(set(ids)) == len(ids)
+    assert len(ids) == min(200, info.decisions)
+    progress = live.page.inner_text("#progress-text")
+    assert f"{TARGETS} of {TARGETS} targets reached" in progress
+    assert f"{info.decisions} decisions" in progress
+
+
+def test_a_click_on_a_decision_shows_why_how_sure_and_why_not_each_alternative(live: Live) -> None:
+    page = live.page
+    line = page.locator("#feed li[data-decision]").nth(4)
+    decision = int(line.get_attribute("data-decision") or 0)
+    line.click()
+    page.wait_for_function(f"() => document.getElementById('answer').textContent"
+                           f".startsWith('#{decision}:')")  # fmt: skip
+    truth = why(live, decision)
+    answer = page.inner_text("#answer")
+    assert truth["answers"]["why"] in answer and truth["answers"]["confidence"] in answer
+    alternatives = page.eval_on_selector_all("#answer li[data-alternative]",
+                                             "items => items.map(i => i.dataset.alternative)")  # fmt: skip
+    assert alternatives == [line["action"] for line in truth["answers"]["why_not"]]
+    for item in truth["answers"]["why_not"]:
+        assert item["text"] in answer
+    assert count_colour(page, SHOWN_ACTION, 25) > 20  # the action, drawn where it was taken
+    if len(alternatives) > 1:
+        page.select_option("#alternative", alternatives[-1])
+        page.wait_for_function("() => document.querySelectorAll('#answer li[data-alternative]')"
+                               ".length === 1")  # fmt: skip
+        only = page.get_attribute("#answer li[data-alternative]", "data-alternative")
+        assert only == alternatives[-1]
+
+
+def test_a_click_on_the_map_asks_what_i_would_do_there(live: Live) -> None:
+    page = live.page
+    world = default_world()
+    start = world.start
+    x, y = world_to_page(page, list(world.bounds), start.x, start.y)
+    page.mouse.click(x, y)
+    page.wait_for_function("() => document.getElementById('answer').textContent"
+                           ".includes('What would I do?')", timeout=30_000)  # fmt: skip
+    answer = page.inner_text("#answer")
+    assert "I would " in answer and f"at ({start.x:.1f}, {start.y:.1f})" in answer
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 30, y - 30, steps=5)
+    page.mouse.move(x + 60, y - 60, steps=5)
+    page.mouse.up()
+    page.wait_for_function("() => document.getElementById('answer').textContent"
+                           ".includes('facing 45°')", timeout=30_000)  # fmt: skip
+    assert "I would " in page.inner_text("#answer")
+
+
+def test_typed_questions_are_answered_for_the_selected_decision(live: Live) -> None:
+    page = live.page
+    line = page.locator("#feed li[data-decision]").nth(7)
+    decision = int(line.get_attribute("data-decision") or 0)
+    line.click()
+    page.wait_for_function(f"() => document.getElementById('answer').textContent"
+                           f".startsWith('#{decision}:')")  # fmt: skip
+    asked = {
+        "how sure are you?": "How sure?",
+        "why?": "Why?",
+        "why not stop": "Why not",
+        "what if 10 8 90deg": "What would I do?",
+    }
+    for question, label in asked.items():
+        page.fill("#question", question)
+        page.press("#question", "Enter")
+        page.wait_for_function(
+            "(label) => document.getElementById('answer').textContent.includes(label)",
+            arg=label, timeout=30_000,
+        )  # fmt: skip
+    page.fill("#question", "why not stop")
+    page.press("#question", "Enter")
+    page.wait_for_function("() => document.querySelectorAll('#answer li[data-alternative]')"
+                           ".length === 1", timeout=30_000)  # fmt: skip
+    page.fill("#question", "sing me a song")
+    page.press("#question", "Enter")
+    page.wait_for_selector("#answer .error")
+    assert "no question I know" in page.inner_text("#answer .error")
+
+
+def test_layers_switch_on_and_off(live: Live) -> None:
+    page = live.page
+    for layer in ("regions", "laser", "path", "trails"):
+        shown = canvas_image(page)
+        page.uncheck(f"#layer-{layer}")
+        hidden = canvas_image(page)
+        page.check(f"#layer-{layer}")
+        assert hidden != shown, layer
+        assert canvas_image(page) == shown, layer  # the robot is done: nothing else moved
+
+
+def test_a_page_opened_after_the_mission_gets_all_of_it(live: Live) -> None:
+    url = live.stack.options.url
+    assert url is not None
+    late = open_page(live.browser, url)
+    late.page.wait_for_function("() => document.getElementById('progress-text').textContent"
+                                ".includes('mission done')")  # fmt: skip
+    late.page.wait_for_selector("#feed li[data-decision]")
+    assert count_colour(late.page, PATH_COLOUR, 25) > 50  # the path so far
+    assert len(feed_ids(late.page)) == len(feed_ids(live.page))
+    assert not late.outside() and not late.errors
+
+
+def test_no_request_left_the_machine(live: Live) -> None:
+    assert live.watched.requests, "the page asked for nothing at all"
+    assert any(url.startswith("ws://127.0.0.1:") for url in live.watched.requests)
+    assert live.watched.outside() == [] and live.watched.refused == []
+    assert live.watched.errors == []
