@@ -16,8 +16,9 @@ import zenoh
 
 from common.keys import Keys
 from common.records import RunInfo
+from common.shell import open_client
+from common.zenoh_conf import client_config
 from services.ops.deploy import Stack, running
-from services.ops.launch import client
 from services.ops.stack import StackOptions, free_port
 from services.sim.world import default_world
 from tests.integration.browser import (
@@ -61,9 +62,10 @@ def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Live]:
             held["page"] = open_page(browser, stack.options.url)
             held["page"].page.wait_for_selector("#status.live")
 
-        with running(options, tmp_path_factory.mktemp("live"),
-                     before_controller=open_before_the_first_decision) as stack:  # fmt: skip
-            with client(stack.endpoint) as session:
+        folder = tmp_path_factory.mktemp("live")
+        with running(options, folder, before_controller=open_before_the_first_decision) as stack:
+            session = open_client(client_config(stack.endpoint), stack.endpoint)
+            try:
                 live = Live(stack, session, keys, held["page"], browser)
                 live.page.wait_for_function(
                     "() => document.getElementById('progress-text').textContent"
@@ -71,6 +73,8 @@ def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Live]:
                 last = run_info(live).decisions
                 live.page.wait_for_selector(f'#feed li[data-decision="{last}"]', timeout=60_000)
                 yield live
+            finally:
+                session.close()
 
 
 def run_info(live: Live) -> RunInfo:
@@ -90,8 +94,8 @@ def why(live: Live, decision: int) -> dict[str, Any]:
 
 
 def feed_ids(page: Any) -> list[int]:
-    ids = page.eval_on_selector_all("#feed li[data-decision]",
-                                         "lines => lines.map(l => Number(l.dataset.decision))")  # fmt: skip
+    script = "lines => lines.map(l => Number(l.dataset.decision))"
+    ids = page.eval_on_selector_all("#feed li[data-decision]", script)
     return [int(n) for n in ids]
 
 
@@ -116,8 +120,8 @@ def test_a_click_on_a_decision_shows_why_how_sure_and_why_not_each_alternative(l
     truth = why(live, decision)
     answer = page.inner_text("#answer")
     assert truth["answers"]["why"] in answer and truth["answers"]["confidence"] in answer
-    alternatives = page.eval_on_selector_all("#answer li[data-alternative]",
-                                             "items => items.map(i => i.dataset.alternative)")  # fmt: skip
+    script = "items => items.map(i => i.dataset.alternative)"
+    alternatives = page.eval_on_selector_all("#answer li[data-alternative]", script)
     assert alternatives == [line["action"] for line in truth["answers"]["why_not"]]
     for item in truth["answers"]["why_not"]:
         assert item["text"] in answer
