@@ -1,0 +1,80 @@
+"""The live view of a secured deployment (`up --secure`): it joins as the `dashboard` role and
+the page asks for the password kept in the deployment's secrets folder; a wrong one is
+refused, the right one shows the robot, and nothing is served without it."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import stat
+from collections.abc import Iterator
+
+import aiohttp
+import pytest
+
+from services.ops.deploy import Stack, live_view, running
+from services.ops.stack import DASHBOARD_PASSWORD, StackOptions, free_port
+from tests.integration.browser import chromium, open_page, skip_without_browser
+
+
+@pytest.fixture(scope="module")
+def secured(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
+    skip_without_browser()
+    options = StackOptions(port=free_port(), robot="guarded", first=1, http=0, secure=True)
+    with running(options, tmp_path_factory.mktemp("secured")) as stack:
+        yield stack
+
+
+def test_the_password_is_made_private_beside_the_other_secrets_and_up_says_where(
+    secured: Stack,
+) -> None:
+    assert secured.secure is not None
+    path = secured.secure.folder / DASHBOARD_PASSWORD
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600 and len(path.read_text().strip()) >= 20
+    assert str(path) in live_view(secured)
+    command = json.loads(secured.folder.plan_file.read_text())["commands"]["dashboard"]
+    assert str(secured.secure.configs["dashboard"]) in command  # joins as its role
+    assert ["--password-file", str(path)] == command[command.index("--password-file"):][:2]
+
+
+def test_a_wrong_password_is_refused_and_the_right_one_shows_the_robot(secured: Stack) -> None:
+    assert secured.secure is not None and secured.options.url is not None
+    password = (secured.secure.folder / DASHBOARD_PASSWORD).read_text().strip()
+    with chromium() as browser:
+        watched = open_page(browser, secured.options.url)
+        page = watched.page
+        assert page.url.endswith("/login")
+        page.fill("#password", password[:-1] + ("x" if password[-1] != "x" else "y"))
+        with page.expect_response(lambda r: r.url.endswith("/login")) as wrong:
+            page.click("#login-button")
+        assert wrong.value.status == 401
+        assert page.inner_text("#login-message") == "That is not the password."
+        page.fill("#password", password)
+        page.click("#login-button")
+        page.wait_for_selector("#feed li[data-decision]", timeout=120_000)
+        assert not page.locator("#logout").is_hidden()
+        assert watched.outside() == [] and not watched.errors
+
+
+def test_nothing_is_served_without_the_login(secured: Stack) -> None:
+    url = secured.options.url
+    assert url is not None
+
+    async def attempts() -> list[int]:
+        statuses = []
+        async with aiohttp.ClientSession() as http:
+            for path in ("", "app.js"):
+                async with http.get(url + path, allow_redirects=False) as reply:
+                    statuses.append(reply.status)
+            try:
+                async with http.ws_connect(url + "ws"):
+                    statuses.append(101)
+            except aiohttp.WSServerHandshakeError as e:
+                statuses.append(e.status)
+            async with http.get(url + "nope") as reply:
+                statuses.append(reply.status)
+            async with http.get(url + "login") as reply:
+                statuses.append(reply.status)
+        return statuses
+
+    assert asyncio.run(attempts()) == [303, 401, 401, 404, 200]
