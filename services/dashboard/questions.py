@@ -41,6 +41,10 @@ class Ask(msgspec.Struct, tag="ask", tag_field="type", forbid_unknown_fields=Tru
     theta: float | None = None
 
 
+class Ack(msgspec.Struct, tag="ack", tag_field="type", forbid_unknown_fields=True):
+    """A page has handled a batch the server sent (the server then sends the next)."""
+
+
 #: (decision id) -> that decision's pose, if the live view still holds it.
 PoseOf = Callable[[int], tuple[float, float, float] | None]
 

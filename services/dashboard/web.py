@@ -33,7 +33,7 @@ from services.dashboard.auth import Sessions, Throttle, password_matches
 from services.dashboard.intake import Intake
 from services.dashboard.live import LiveView, Outbox
 from services.dashboard.mailbox import Mailbox
-from services.dashboard.questions import Ask, explain_request
+from services.dashboard.questions import Ack, Ask, explain_request
 from services.dashboard.views import ModelView
 from services.sim.world import World
 
@@ -50,6 +50,12 @@ MAX_BODY: Final = 16 * 1024
 FRAME_INTERVAL: Final = 1 / 30
 #: A page that has not taken a message within this long is closed (s).
 SEND_TIMEOUT: Final = 10.0
+#: Batches sent to a page and not yet acknowledged, at most: a page whose main thread is
+#: busy (drawing, laying out) is sent nothing more until it has read what it was sent, so
+#: what it sees next is the newest, not a queue of old frames.
+WINDOW: Final = 2
+#: A page that acknowledges nothing for this long is closed (s); it reconnects on its own.
+ACK_TIMEOUT: Final = 60.0
 #: Questions in flight, per page and in all.
 ASKS_PER_PAGE: Final = 2
 ASKS_IN_ALL: Final = 8
@@ -58,6 +64,8 @@ WORLD_RETRY, RUN_EVERY, OCCUPANCY_EVERY = 1.0, 5.0, 2.0
 #: Decisions fetched from the controller's log for the path, when the view starts late.
 HISTORY: Final = 3_000
 COOKIE: Final = "whynav_live"
+#: What a page sends when it has handled a batch.
+ACK: Final = '{"type":"ack"}'
 #: Paths anyone may fetch when a password is set.
 PUBLIC: Final = frozenset({"/login", "/style.css", "/favicon.svg"})
 ASSETS: Final = {
@@ -101,6 +109,9 @@ class Page:
     ws: web.WebSocketResponse
     outbox: Outbox
     wake: asyncio.Event = field(default_factory=asyncio.Event)
+    #: Batches sent and not acknowledged yet, and the event an acknowledgement sets.
+    unacked: int = 0
+    acked: asyncio.Event = field(default_factory=asyncio.Event)
     asking: int = 0
     tasks: set[asyncio.Task[None]] = field(default_factory=set)
 
@@ -128,7 +139,7 @@ class LiveServer:
         self.pool = ThreadPoolExecutor(max_workers=ASKS_IN_ALL // 2 + 1,
                                        thread_name_prefix="dashboard-ask")  # fmt: skip
         self._encoder = msgspec.json.Encoder()
-        self._asks = msgspec.json.Decoder(Ask)
+        self._asks = msgspec.json.Decoder(Ask | Ack)
         self._loop: asyncio.AbstractEventLoop | None = None
         self._stopping: asyncio.Event | None = None
         self._poke: asyncio.Event | None = None
@@ -393,17 +404,24 @@ class LiveServer:
         last = 0.0
         try:
             while not page.ws.closed:
+                while page.unacked >= WINDOW:
+                    page.acked.clear()
+                    await asyncio.wait_for(page.acked.wait(), ACK_TIMEOUT)
                 await page.wake.wait()
                 page.wake.clear()
                 delay = last + FRAME_INTERVAL - loop.time()
                 if delay > 0:
                     await asyncio.sleep(delay)  # pacing the frames, not synchronising
                 last = loop.time()
-                for message in self.live.take(page.outbox):
+                batch = self.live.take(page.outbox)
+                if not batch:
+                    continue
+                for message in batch:
                     if message["type"] == "snapshot":
                         message["login"] = self.password is not None
-                    text = self._encoder.encode(message).decode()
-                    await asyncio.wait_for(page.ws.send_str(text), SEND_TIMEOUT)
+                text = self._encoder.encode(batch).decode()
+                page.unacked += 1
+                await asyncio.wait_for(page.ws.send_str(text), SEND_TIMEOUT)
         except TimeoutError:
             log.warning("a page took nothing for %.0f s; closing it", SEND_TIMEOUT)
             await page.ws.close(code=1013, message=b"too slow")
@@ -414,7 +432,14 @@ class LiveServer:
         page.outbox.add_reply(message)
         page.wake.set()
 
+    def _acknowledged(self, page: Page) -> None:
+        page.unacked = max(0, page.unacked - 1)
+        page.acked.set()
+
     def _received(self, page: Page, data: str) -> None:
+        if data == ACK:  # the common case, without decoding
+            self._acknowledged(page)
+            return
         try:
             ask = self._asks.decode(data)
         except msgspec.ValidationError as e:
@@ -426,6 +451,9 @@ class LiveServer:
             return
         except msgspec.DecodeError as e:
             self._reply(page, _error(None, "malformed_json", f"message: not JSON ({e})"[:200]))
+            return
+        if isinstance(ask, Ack):
+            self._acknowledged(page)
             return
         if page.asking >= ASKS_PER_PAGE or self.asking >= ASKS_IN_ALL:
             self._reply(page, _error(ask.id, "busy", "question: wait for the answers already "

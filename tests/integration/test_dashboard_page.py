@@ -174,12 +174,14 @@ async def _socket_exchange(url: str, messages: list[Any]) -> list[dict[str, Any]
                 await ws.send_bytes(message)
             else:
                 await ws.send_str(message)
-            while True:
+            replied = False
+            while not replied:
                 received = await ws.receive(timeout=10)
-                data = json.loads(received.data)
-                if data["type"] not in ("snapshot", "frame", "world", "model", "occupancy"):
-                    answers.append(data)
-                    break
+                for data in json.loads(received.data):  # a batch of messages
+                    if data["type"] not in ("snapshot", "frame", "world", "model", "occupancy"):
+                        answers.append(data)
+                        replied = True
+                await ws.send_str(json.dumps({"type": "ack"}))
     return answers
 
 

@@ -34,7 +34,7 @@ def test_the_password_is_made_private_beside_the_other_secrets_and_up_says_where
     assert str(path) in live_view(secured)
     command = json.loads(secured.folder.plan_file.read_text())["commands"]["dashboard"]
     assert str(secured.secure.configs["dashboard"]) in command  # joins as its role
-    assert ["--password-file", str(path)] == command[command.index("--password-file"):][:2]
+    assert ["--password-file", str(path)] == command[command.index("--password-file") :][:2]
 
 
 def test_a_wrong_password_is_refused_and_the_right_one_shows_the_robot(secured: Stack) -> None:

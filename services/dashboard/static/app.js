@@ -5,6 +5,7 @@
 "use strict";
 
 const ROBOT_RADIUS = 0.2794;
+const ACK = '{"type":"ack"}';
 const LAYERS = ["laser", "path", "targets", "plan", "regions", "exits", "doors", "trails",
                 "conveyors", "occupancy"];
 const view = {
@@ -16,6 +17,8 @@ const $ = (id) => document.getElementById(id);
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
 let base = null;        // the floor and the model, drawn once per change
+let trail = null;       // the path so far, drawn a new stretch at a time
+let trailDrawn = 0;     // points of view.path already in the trail
 let baseDirty = true;
 let dirty = true;
 let socket = null;
@@ -27,7 +30,10 @@ function connect() {
   const scheme = location.protocol === "https:" ? "wss" : "ws";
   socket = new WebSocket(`${scheme}://${location.host}/ws`);
   socket.onopen = () => { retry = 1000; status("live", "live"); };
-  socket.onmessage = (event) => receive(JSON.parse(event.data));
+  socket.onmessage = (event) => {
+    for (const message of JSON.parse(event.data)) receive(message);
+    socket.send(ACK);       // handled: the server may send the next batch
+  };
   socket.onclose = () => {
     status(`disconnected; trying again in ${Math.round(retry / 1000)} s`, "down");
     fetch("/", { method: "HEAD", redirect: "manual" }).then((reply) => {
@@ -69,6 +75,7 @@ function snapshot(message) {
   view.run = message.run;
   view.state = message.state;
   view.path = message.path || [];
+  trailDrawn = 0;
   view.tasks = message.tasks || [];
   view.plan = message.plan;
   view.model = message.model;
@@ -86,7 +93,10 @@ function frame(message) {
   if (message.state) view.state = message.state;
   if (message.path) {
     view.path.push(...message.path);
-    if (view.path.length > view.pathLimit) view.path = view.path.filter((_, i) => i % 2 === 0);
+    if (view.path.length > view.pathLimit) {
+      view.path = view.path.filter((_, i) => i % 2 === 0);
+      trailDrawn = 0;
+    }
   }
   if (message.tasks) view.tasks.push(...message.tasks);
   if ("plan" in message) view.plan = message.plan;
@@ -469,23 +479,34 @@ function drawAction(t, pose, action, colour) {
   }
 }
 
+function drawTrail(t) {
+  // Only the stretch since the last frame is stroked; everything again when the map changed.
+  if (!trail || trail.width !== canvas.width || trail.height !== canvas.height) {
+    trail = trail || document.createElement("canvas");
+    trail.width = canvas.width; trail.height = canvas.height; trailDrawn = 0;
+  }
+  const g = trail.getContext("2d");
+  if (trailDrawn === 0) g.clearRect(0, 0, trail.width, trail.height);
+  g.strokeStyle = "rgb(70, 90, 200)"; g.lineWidth = 2 * devicePixelRatio;
+  g.lineJoin = "round"; g.lineCap = "round";
+  polyline(g, t, view.path, Math.max(0, trailDrawn - 1));
+  trailDrawn = view.path.length;
+}
+
 function draw() {
   requestAnimationFrame(draw);
   if (!dirty && !baseDirty) return;
   const t = fit();
-  if (baseDirty) { drawBase(t); baseDirty = false; }
+  if (baseDirty) { drawBase(t); baseDirty = false; trailDrawn = 0; }
   dirty = false;
   ctx.drawImage(base, 0, 0);
+  if (view.layers.path && view.world) { drawTrail(t); ctx.drawImage(trail, 0, 0); }
   if (!view.world) {
     ctx.fillStyle = "#6b7b88"; ctx.font = `${14 * devicePixelRatio}px sans-serif`;
     ctx.fillText("waiting for the simulator's floor…", 20, 30 * devicePixelRatio);
     return;
   }
   const px = devicePixelRatio;
-  if (view.layers.path) {
-    ctx.strokeStyle = "rgba(70, 90, 200, 0.75)"; ctx.lineWidth = 2 * px;
-    polyline(ctx, t, view.path);
-  }
   if (view.layers.targets) {
     for (const [, target] of targets()) {
       if (!target.target) continue;
