@@ -84,6 +84,44 @@ class Published:
         self.subscriber.undeclare()
 
 
+def _stat(pid: int) -> list[str] | None:
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return text.rpartition(")")[2].split()
+
+
+def browser_pids() -> list[int]:
+    """The processes under this one that are the browser's (the driver's children)."""
+    parents: dict[int, int] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and (fields := _stat(int(entry.name))) is not None:
+            parents[int(entry.name)] = int(fields[1])
+    mine: set[int] = set()
+    frontier = {os.getpid()}
+    while frontier:
+        frontier = {pid for pid, parent in parents.items() if parent in frontier} - mine
+        mine |= frontier
+    return [pid for pid in mine if b"chrom" in Path(f"/proc/{pid}/cmdline").read_bytes()[:200]]
+
+
+def cpu_seconds(pids: list[int]) -> dict[int, float]:
+    """User and system CPU time each process has used so far."""
+    ticks = os.sysconf("SC_CLK_TCK")
+    used = {}
+    for pid in pids:
+        fields = _stat(pid)
+        if fields is not None:
+            used[pid] = (int(fields[11]) + int(fields[12])) / ticks
+    return used
+
+
+def cores(before: dict[int, float], after: dict[int, float], seconds: float) -> float:
+    """Cores used between two readings by the processes of the second (new ones wholly)."""
+    return sum(t - before.get(pid, 0.0) for pid, t in after.items()) / seconds
+
+
 def decisions(session: zenoh.Session, keys: Keys) -> int:
     for reply in session.get(keys.controller_run, timeout=5.0):
         if reply.ok is not None:
@@ -134,14 +172,21 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
             made = len(published.at)
             print(f"  {len(samples)} of {made} decisions shown", file=sys.stderr, flush=True)
             page.context.close()
-            closed, opened = [], []
+            service = [int(stack.folder.load()["services"]["dashboard"]["pid"])]
+            closed, opened, cpu_closed, cpu_open = [], [], [], []
             for window in range(args.windows):
+                used = cpu_seconds(service + browser_pids())
                 closed.append(rate(session, keys, args.window))
+                cpu_closed.append(cores(used, cpu_seconds(service + browser_pids()),
+                                        args.window))  # fmt: skip
                 page = open_page(str(stack.options.url))
+                used = cpu_seconds(service + browser_pids())
                 opened.append(rate(session, keys, args.window))
+                cpu_open.append(cores(used, cpu_seconds(service + browser_pids()), args.window))
                 page.context.close()
                 print(f"  window {window + 1}: {closed[-1]:.0f} decisions/s closed, "
-                      f"{opened[-1]:.0f} open", file=sys.stderr, flush=True)  # fmt: skip
+                      f"{opened[-1]:.0f} open (live view and browser: {cpu_closed[-1]:.2f} and "
+                      f"{cpu_open[-1]:.2f} cores)", file=sys.stderr, flush=True)  # fmt: skip
             session.close()
         browser.close()
     figures = latency(samples) if samples else {}
@@ -153,6 +198,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         "robot_decisions_per_s": {"page_closed": closed, "page_open": opened,
                                   "closed_mean": quiet, "open_mean": watched,
                                   "slower_percent": 100 * (1 - watched / quiet) if quiet else 0},
+        "cores_used_by_view_and_browser": {"page_closed": cpu_closed, "page_open": cpu_open},
     }  # fmt: skip
 
 

@@ -130,6 +130,8 @@ class LiveView:
         self.model: dict[str, Any] | None = None
         self.occupancy: dict[str, Any] | None = None
         self.decisions = 0
+        #: The newest decision heard when the state was (the state is older than a later one).
+        self.state_at = 0
         self.outboxes: list[Outbox] = []
 
     # ----------------------------------------------------------------- pages
@@ -262,9 +264,15 @@ class LiveView:
                 return float(x), float(y)
         return None
 
+    @property
+    def state_stale(self) -> bool:
+        """No state, or none since the last decision (nobody was listening)."""
+        return self.state is None or self.decisions > self.state_at
+
     def on_state(self, state: SensorState) -> None:
         view = state_view(state)
         self.state = view
+        self.state_at = self.decisions
         for outbox in self.outboxes:
             outbox.state = view
             outbox.dirty = True

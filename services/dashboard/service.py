@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import dataclasses
 import errno
 import ipaddress
 import logging
@@ -24,7 +25,7 @@ import zenoh
 from common.actions import action_table
 from common.clients.controller import ControllerClient
 from common.exit_codes import FAILED, IN_USE, NO_ROUTER, OK, USAGE
-from common.records import ExplainRequest, OccupancyGrid, TaskEvent
+from common.records import ExplainRequest, OccupancyGrid, Pose, SensorState, TaskEvent
 from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
 from common.validation import RecordError, error_from_reply
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
@@ -143,7 +144,6 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
     """Subscribe, start the web side, announce, serve until stopped."""
     keys = shell.keys
     mailbox = Mailbox(MAILBOX_CAPACITY)
-    server = LiveServer(make_live(), mailbox, sources(shell), sock, password=password, host=host)
 
     def latest(kind: str) -> Callable[[zenoh.Sample], None]:
         def offer(sample: zenoh.Sample) -> None:
@@ -157,8 +157,22 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
 
         return offer
 
+    state: list[zenoh.Subscriber[None]] = []
+    state_lock = threading.Lock()
+
+    def watch_state(on: bool) -> None:
+        """Hear sim/state only while a page is open (declared from the web side's thread,
+        never in a callback)."""
+        with state_lock:
+            if on and not state:
+                state.append(shell.session.declare_subscriber(keys.sim_state, latest("state")))
+            elif not on and state:
+                state.pop().undeclare()
+
+    asks = dataclasses.replace(sources(shell), watch_state=watch_state)
+    server = LiveServer(make_live(), mailbox, asks, sock, password=password, host=host)
+
     subscribers = [
-        shell.session.declare_subscriber(keys.sim_state, latest("state")),
         shell.session.declare_subscriber(keys.spatial_update, latest("model")),
         shell.session.declare_subscriber(keys.controller_decision, each("decision")),
         shell.session.declare_subscriber(keys.why_explanation, each("explanation")),
@@ -187,6 +201,7 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
         shell.run()
     finally:
         server.request_stop()
+        watch_state(False)
         for subscriber in subscribers:
             subscriber.undeclare()
     if mailbox.dropped:
@@ -254,8 +269,18 @@ def sources(shell: Shell) -> Sources:
             start = page.next
         return poses
 
+    def latest_state() -> SensorState | None:
+        record = controller.latest()
+        if record is None or record.pose is None or record.scan is None or record.laser is None:
+            return None
+        laser = record.laser
+        return SensorState(pose=Pose(*record.pose), ranges=record.scan,
+                           angle_min=laser.angle_min, angle_increment=laser.angle_increment,
+                           range_max=laser.range_max, time=record.time or 0.0, seq=0)  # fmt: skip
+
     return Sources(explain=explain, world=world, run=controller.run, tasks=tasks, model=model,
-                   occupancy=occupancy, history=history)  # fmt: skip
+                   occupancy=occupancy, history=history,
+                   latest_state=latest_state)  # fmt: skip
 
 
 class _PosePage(msgspec.Struct):

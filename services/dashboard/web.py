@@ -26,7 +26,7 @@ from typing import Any, Final, TypeVar
 import msgspec
 from aiohttp import WSMsgType, web
 
-from common.records import ExplainRequest, OccupancyGrid, RunInfo, TaskEvent
+from common.records import ExplainRequest, OccupancyGrid, RunInfo, SensorState, TaskEvent
 from common.shell import Stopped
 from common.validation import RecordError
 from services.dashboard.auth import Sessions, Throttle, password_matches
@@ -46,8 +46,9 @@ MAX_PAGES: Final = 16
 MAX_MESSAGE: Final = 16 * 1024
 #: An HTTP request body (the login form) may be this long.
 MAX_BODY: Final = 16 * 1024
-#: A page is sent at most this often (s): 30 frames a second.
-FRAME_INTERVAL: Final = 1 / 30
+#: A page is sent at most this often (s): 20 frames a second, smooth for a person watching
+#: and a third of the drawing of 60.
+FRAME_INTERVAL: Final = 1 / 20
 #: A page that has not taken a message within this long is closed (s).
 SEND_TIMEOUT: Final = 10.0
 #: Batches sent to a page and not yet acknowledged, at most: a page whose main thread is
@@ -91,6 +92,12 @@ class Sources:
     occupancy: Callable[[], OccupancyGrid | None]
     #: (first, last) -> (decision id, x, y) of the stored decisions first..last.
     history: Callable[[int, int], list[tuple[int, float, float]]]
+    #: (True/False) hear the robot's pose and scan, or stop hearing them: they are wanted
+    #: only while a page is open (hundreds a second, each with a whole scan).
+    watch_state: Callable[[bool], None] = lambda on: None
+    #: The robot's pose and scan at its latest decision (for a page opened while nobody
+    #: was listening to the pose).
+    latest_state: Callable[[], SensorState | None] = lambda: None
 
 
 def load_assets() -> dict[str, tuple[bytes, str]]:
@@ -227,6 +234,12 @@ class LiveServer:
         except Exception:
             log.exception("asking for %s failed", getattr(function, "__name__", "data"))
         return None
+
+    async def _fresh_state(self) -> None:
+        state = await self._call(self.sources.latest_state)
+        if state is not None and self.live.state_stale:
+            self.live.on_state(state)
+            self._wake_pages()
 
     async def _keep_up(self) -> None:
         """Ask for what is not published: the world (until the simulator answers), the run
@@ -380,6 +393,10 @@ class LiveServer:
         page = Page(ws, self.live.open_page())
         page.wake.set()
         self.pages.add(page)
+        if len(self.pages) == 1:
+            self.sources.watch_state(True)
+            if self.live.state_stale:
+                page.tasks.add(asyncio.create_task(self._fresh_state()))
         sender = asyncio.create_task(self._send(page))
         try:
             async for message in ws:
@@ -395,6 +412,8 @@ class LiveServer:
             for task in list(page.tasks):
                 task.cancel()
             self.pages.discard(page)
+            if not self.pages:
+                self.sources.watch_state(False)
             self.live.close_page(page.outbox)
         return ws
 
