@@ -60,6 +60,9 @@ ACK_TIMEOUT: Final = 60.0
 #: Questions in flight, per page and in all.
 ASKS_PER_PAGE: Final = 2
 ASKS_IN_ALL: Final = 8
+#: The mailbox is drained at most this often (s): hundreds of samples a second are taken a
+#: few at a time, not one wake-up each.
+DRAIN_INTERVAL: Final = 0.01
 #: How often the live view asks for what is not published (s).
 WORLD_RETRY, RUN_EVERY, OCCUPANCY_EVERY = 1.0, 5.0, 2.0
 #: Decisions fetched from the controller's log for the path, when the view starts late.
@@ -151,6 +154,7 @@ class LiveServer:
         self._stopping: asyncio.Event | None = None
         self._poke: asyncio.Event | None = None
         self._run_wanted = False
+        self._drained = 0.0
 
     # ----------------------------------------------------------------- lifetime
 
@@ -176,7 +180,7 @@ class LiveServer:
         await runner.setup()
         site = web.SockSite(runner, self.sock)
         await site.start()
-        self.mailbox.bind(lambda: _wake(loop, self._drain))
+        self.mailbox.bind(lambda: _wake(loop, self._woken))
         ready.set()
         keeping = asyncio.create_task(self._keep_up())
         try:
@@ -200,8 +204,20 @@ class LiveServer:
 
     # ----------------------------------------------------------------- the robot's side
 
+    def _woken(self) -> None:
+        """Samples wait: drain now, or when DRAIN_INTERVAL has passed since the last drain
+        (the mailbox does not wake the loop again meanwhile)."""
+        assert self._loop is not None
+        wait = self._drained + DRAIN_INTERVAL - self._loop.time()
+        if wait > 0:
+            self._loop.call_later(wait, self._drain)
+        else:
+            self._drain()
+
     def _drain(self) -> None:
         """Everything the mailbox holds into the live view; wake the pages that have news."""
+        assert self._loop is not None
+        self._drained = self._loop.time()
         latest, queued = self.mailbox.take()
         for kind, payload in queued:
             self.intake.handle(kind, payload)

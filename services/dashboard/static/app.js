@@ -20,7 +20,7 @@ let base = null;        // the floor and the model, drawn once per change
 let trail = null;       // the path so far, drawn a new stretch at a time
 let trailDrawn = 0;     // points of view.path already in the trail
 let baseDirty = true;
-let dirty = true;
+let framed = false;     // an animation frame is asked for (the map is drawn only on change)
 let socket = null;
 let retry = 1000;
 
@@ -64,7 +64,14 @@ function receive(message) {
     case "answer": case "error": answered(message); break;
     default: break;
   }
-  dirty = true;
+  redraw();
+}
+
+// Ask for one animation frame; none is asked for while nothing changes, so an idle page
+// costs the browser nothing.
+function redraw(base) {
+  if (base) baseDirty = true;
+  if (!framed) { framed = true; requestAnimationFrame(draw); }
 }
 
 function snapshot(message) {
@@ -257,7 +264,7 @@ function answered(message) {
     }
   }
   if (answers.why_not && answers.why_not.length) whyNot(box, answers.why_not, e);
-  dirty = true;
+  redraw();
 }
 
 function whyNot(box, lines, e) {
@@ -313,7 +320,7 @@ $("ask").addEventListener("submit", (event) => {
 for (const name of LAYERS) {
   const box = $(`layer-${name}`);
   view.layers[name] = box.checked;
-  box.addEventListener("change", () => { view.layers[name] = box.checked; baseDirty = true; dirty = true; });
+  box.addEventListener("change", () => { view.layers[name] = box.checked; redraw(true); });
 }
 
 // ------------------------------------------------------------------ the map: clicks
@@ -342,7 +349,7 @@ canvas.addEventListener("pointerdown", (event) => {
   canvas.setPointerCapture(event.pointerId);
 });
 canvas.addEventListener("pointermove", (event) => {
-  if (view.drag) { view.drag.to = pointer(event); dirty = true; }
+  if (view.drag) { view.drag.to = pointer(event); redraw(); }
 });
 canvas.addEventListener("pointerup", (event) => {
   if (!view.drag) return;
@@ -363,7 +370,7 @@ function resize() {
   const w = Math.max(1, Math.round(box.width * devicePixelRatio));
   const h = Math.max(1, Math.round(box.height * devicePixelRatio));
   if (canvas.width !== w || canvas.height !== h) {
-    canvas.width = w; canvas.height = h; baseDirty = true; dirty = true;
+    canvas.width = w; canvas.height = h; redraw(true);
   }
 }
 new ResizeObserver(resize).observe(canvas);
@@ -494,11 +501,9 @@ function drawTrail(t) {
 }
 
 function draw() {
-  requestAnimationFrame(draw);
-  if (!dirty && !baseDirty) return;
+  framed = false;
   const t = fit();
   if (baseDirty) { drawBase(t); baseDirty = false; trailDrawn = 0; }
-  dirty = false;
   ctx.drawImage(base, 0, 0);
   if (view.layers.path && view.world) { drawTrail(t); ctx.drawImage(trail, 0, 0); }
   if (!view.world) {
@@ -562,4 +567,4 @@ function draw() {
 
 resize();
 connect();
-requestAnimationFrame(draw);
+redraw(true);
