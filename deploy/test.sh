@@ -4,6 +4,13 @@ set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 bash deploy/setup.sh || { echo "test: setup failed"; exit 1; }
+# The live view's browser tests drive Debian's chromium (playwright cannot download a browser
+# here). As root, install it when missing; otherwise those tests skip, naming what is missing.
+if ! command -v chromium >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "test: installing chromium for the browser tests (log: .venv/chromium.log)"
+    { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; } \
+        > .venv/chromium.log 2>&1 || echo "test: chromium could not be installed; browser tests will skip"
+fi
 bin="$root/.venv/bin"
 status=0
 echo "== ruff check"; "$bin/ruff" check . || status=1
