@@ -254,3 +254,62 @@ def test_a_page_is_served_complete_from_the_package_and_needs_nothing_else(
         status, text = run(_get(standin.url + asset))
         assert status == 200 and "http://" not in text.replace("http://www.w3.org", ""), asset
         assert "https://" not in text, asset
+
+
+# ----------------------------------------------------------------------------- the shell
+
+
+def test_it_serves_its_info_and_stops_within_two_seconds_of_sigterm(standin: Standin) -> None:
+    endpoint = standin.processes.running["router"].args[-1]
+    keys = Keys("stopper")
+    port = free_port()
+    standin.processes.start("stopper", "dashboard", "--router", str(endpoint), "--robot",
+                            "stopper", "--http", str(port))  # fmt: skip
+    wait_alive(standin.session, keys, "dashboard", standin.processes)
+    [reply] = list(standin.session.get(keys.info("dashboard"), timeout=5))
+    assert reply.ok is not None
+    assert json.loads(reply.ok.payload.to_bytes())["service"] == "dashboard"
+    with aiohttp_page_open(f"http://127.0.0.1:{port}/"):
+        began = time.monotonic()
+        code = standin.processes.stop("stopper")
+        assert time.monotonic() - began < 2.0 and code == 0
+    assert "stopped" in standin.processes.log("stopper")
+
+
+class aiohttp_page_open:
+    """An open WebSocket to the live view for the length of a `with` block (in a thread)."""
+
+    def __init__(self, url: str) -> None:
+        self.url = url
+        self.opened = threading.Event()
+        self.thread = threading.Thread(target=lambda: asyncio.run(self._hold()), daemon=True)
+
+    async def _hold(self) -> None:
+        async with aiohttp.ClientSession() as http, http.ws_connect(self.url + "ws") as ws:
+            self.opened.set()
+            async for _ in ws:
+                await ws.send_str('{"type":"ack"}')
+
+    def __enter__(self) -> None:
+        self.thread.start()
+        assert self.opened.wait(10)
+
+    def __exit__(self, *exc: object) -> None:
+        self.thread.join(5)
+
+
+def test_a_taken_port_is_said_in_a_line_with_its_exit_code(standin: Standin) -> None:
+    import socket
+    import subprocess
+
+    from common.exit_codes import IN_USE
+    from tests.commands import WHYNAV
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        done = subprocess.run([*WHYNAV, "dashboard", "--http", str(port), "--router-wait", "1"],
+                              capture_output=True, text=True, timeout=60, check=False)  # fmt: skip
+    assert done.returncode == IN_USE
+    assert "the port is in use" in done.stderr and "Traceback" not in done.stderr
