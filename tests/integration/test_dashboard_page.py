@@ -43,6 +43,7 @@ class Standin:
     """A router, the live view, and a session that plays the robot's services."""
 
     url: str
+    endpoint: str
     session: zenoh.Session
     keys: Keys
     processes: Processes
@@ -86,7 +87,7 @@ def standin(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Standin]:
                         "--http", str(port))  # fmt: skip
         wait_alive(session, keys, "dashboard", processes)
         try:
-            yield Standin(f"http://127.0.0.1:{port}/", session, keys, processes, grid)
+            yield Standin(f"http://127.0.0.1:{port}/", endpoint, session, keys, processes, grid)
         finally:
             stop.set()
 
@@ -260,10 +261,9 @@ def test_a_page_is_served_complete_from_the_package_and_needs_nothing_else(
 
 
 def test_it_serves_its_info_and_stops_within_two_seconds_of_sigterm(standin: Standin) -> None:
-    endpoint = standin.processes.running["router"].args[-1]
     keys = Keys("stopper")
     port = free_port()
-    standin.processes.start("stopper", "dashboard", "--router", str(endpoint), "--robot",
+    standin.processes.start("stopper", "dashboard", "--router", standin.endpoint, "--robot",
                             "stopper", "--http", str(port))  # fmt: skip
     wait_alive(standin.session, keys, "dashboard", standin.processes)
     [reply] = list(standin.session.get(keys.info("dashboard"), timeout=5))
