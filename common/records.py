@@ -16,7 +16,7 @@ SCHEMA_VERSION: Final = 1
 
 #: Tier names a record may carry. The original's numeric codes 1.1 ... 1.8 (and 1, 3)
 #: are accepted too and normalised by `normalize_tier`.
-TIER_NAMES: Final = ("victory", "tier3")
+TIER_NAMES: Final = ("victory", "enforcer", "tier3")
 ORIGINAL_TIER1_CODES: Final = ("1.1", "1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8")
 
 #: Tier-1 advisors that veto: the paper's, and the original's names for its vetoers.
@@ -33,6 +33,21 @@ class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     x: float
     y: float
     landmark: str = ""
+
+
+class PlanCandidate(msgspec.Struct, kw_only=True, omit_defaults=True):
+    """One distinct route a replanning decision weighed, and how every planner rated it."""
+
+    #: The planners that proposed this route (identical routes count once).
+    planners: list[str]
+    waypoints: list[Waypoint] = []
+    length: float = 0.0
+    #: Every voting planner's normalised score in [0, 10] (empty when not voted).
+    scores: dict[str, float] = {}
+    #: Every voting planner's raw objective of this route.
+    costs: dict[str, float] = {}
+    #: Why it was not put to the vote ("detour": far longer than the shortest), else "".
+    excluded: str = ""
 
 
 class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
@@ -66,6 +81,8 @@ class Plan(msgspec.Struct, kw_only=True, omit_defaults=True):
     reason: str = ""
     #: Time spent planning at this decision (0 when it only followed the plan).
     planning_ms: float = 0.0
+    #: On a replanning decision, every candidate route put to (or kept from) the vote.
+    candidates: list[PlanCandidate] = []
 
 
 class DecisionRecord(
@@ -183,7 +200,8 @@ class ErrorReply(msgspec.Struct, tag="error", tag_field="type", kw_only=True, om
 
 
 def normalize_tier(value: str | float) -> str | None:
-    """Canonical tier name: "victory", "tier3" or an original code "1.2" ... "1.8"; None if unknown.
+    """Canonical tier name: "victory", "enforcer", "tier3" or an original code "1.2" ... "1.8";
+    None if unknown.
 
     The original logs VICTORY as 1 (paper era) or 1.1 (HEAD) and tier 3 as 3.
     """

@@ -133,7 +133,7 @@ def validate_record(record: DecisionRecord, table: ActionTable) -> str:
     if tier is None:
         raise RecordError(
             "unknown_tier",
-            f"tier: {record.tier!r} is not a tier; expected 'victory', 'tier3' "
+            f"tier: {record.tier!r} is not a tier; expected 'victory', 'enforcer', 'tier3' "
             "or an original code 1.1 ... 1.8",
             "tier",
         )

@@ -1,7 +1,9 @@
-"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote (§2.4, §3, §4).
+"""The SemaFORR decision cycle: tier 1, then (no mandate) the tier-3 vote (§2.4, §3, §4);
+with a profile that has a tier 2 (`plan`), tier 2 first turns the target into the current
+waypoint, and the tier-1 Enforcer (after Victory, before the vetoes) follows it.
 
 Pure: a scan, a target and the cycle's own memory in; one decision out. Randomness only
-from the seeded generator it was handed (ties between totals).
+from the seeded generator it was handed (ties between totals, and between plans).
 """
 
 from __future__ import annotations
@@ -9,29 +11,24 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from common.actions import PAUSE, parse_action
+from common.records import Plan
 from services.controller.advisors.base import Advisor
 from services.controller.advisors.commonsense import COMMONSENSE
 from services.controller.advisors.spatial import spatial_advisors
+from services.controller.enforcer import ENFORCER, enforcer
 from services.controller.perception import Scan
 from services.controller.profile import ControllerProfile
 from services.controller.situation import Mode, Situation, expected_positions
 from services.controller.tier1 import Geometry, avoid_walls, not_opposite, victory
+from services.controller.tier2.planning import Guidance, TierTwo
 
 TIE_TOLERANCE = 1e-9
-
-
-class TierTwo(Protocol):
-    """The place for a later planner (SemaFORR's tier 2): it turns the target into the next
-    waypoint, which tier 1 and tier 3 then pursue. Not part of the paper; none is built."""
-
-    def waypoint(
-        self, scan: Scan, target: tuple[float, float], model: Any
-    ) -> tuple[float, float]: ...
 
 
 @dataclass(frozen=True)
@@ -39,7 +36,7 @@ class Decision:
     """One decision, with everything its record needs."""
 
     action: str
-    tier: str  # "victory" or "tier3"
+    tier: str  # "victory", "enforcer" or "tier3"
     mode: Mode
     goal: tuple[float, float]
     candidates: tuple[str, ...]
@@ -47,6 +44,8 @@ class Decision:
     comments: dict[str, dict[str, float]]
     kmax: int
     timings: dict[str, float] = field(default_factory=dict)
+    #: The tier-2 plan this decision followed (profiles with a tier 2), else None.
+    plan: Plan | None = None
 
 
 def normalise(values: np.ndarray) -> np.ndarray:
@@ -58,7 +57,7 @@ def normalise(values: np.ndarray) -> np.ndarray:
 
 
 class DecisionCycle:
-    """Tier 1 and tier 3 with the memory they keep for the current target."""
+    """Tier 1, tier 2 (when the profile has one) and tier 3, with the memory they keep."""
 
     def __init__(
         self,
@@ -66,7 +65,10 @@ class DecisionCycle:
         seed: int = 0,
         advisors: Sequence[Advisor] | None = None,
         tier_two: TierTwo | None = None,
+        walls: npt.NDArray[np.float64] | None = None,
     ) -> None:
+        """`walls`: the world's true walls, used only by a tier 2 whose grid is set to be
+        built from them (a comparison, never the default)."""
         self.profile = profile
         self.geometry = Geometry.of(profile)
         self.rng = np.random.default_rng(seed)
@@ -74,6 +76,8 @@ class DecisionCycle:
             advisors = [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
             advisors += spatial_advisors(profile.spatial)  # type: ignore[arg-type]
         self.advisors: list[Advisor] = list(advisors)
+        if tier_two is None and profile.tier2 is not None:
+            tier_two = TierTwo(profile, self.rng, walls)
         self.tier_two = tier_two
         self.new_target()
 
@@ -84,6 +88,8 @@ class DecisionCycle:
             reset = getattr(advisor, "reset", None)
             if reset is not None:
                 reset()  # the Trailer forgets its chosen trail
+        if getattr(self, "tier_two", None) is not None:
+            self.tier_two.new_target()  # type: ignore[union-attr]
         self.history: list[str] = []
         self._visited: list[tuple[float, float]] = []
         self._last_pose: tuple[float, float, float] | None = None
@@ -106,38 +112,67 @@ class DecisionCycle:
         self.history.append(action)
         self.rotate_mode = parse_action(action).kind in ("forward", "pause")
 
-    def replay(self, pose: tuple[float, float, float], action: str) -> None:
-        """Take back the memory of a decision made before (a run carried on from its log)."""
+    def replay(self, pose: tuple[float, float, float], action: str,
+               scan: Scan | None = None) -> None:  # fmt: skip
+        """Take back the memory of a decision made before (a run carried on from its log);
+        with its scan, tier 2's grid sees it again too."""
         self._remember(pose)
         self._chose(action)
+        if self.tier_two is not None and scan is not None:
+            self.tier_two.observe(scan)
 
     def decide(self, scan: Scan, target: tuple[float, float], model: Any = None) -> Decision:
         """Choose the next action toward `target` and remember it."""
         start = time.perf_counter()
-        goal = self.tier_two.waypoint(scan, target, model) if self.tier_two else target
+        timings: dict[str, float] = {}
+        guidance = None
+        goal = target
+        if self.tier_two is not None:
+            guidance = self.tier_two.guide(scan, target, model)
+            goal = guidance.goal
+            timings.update(guidance.timings)
         self._remember((scan.x, scan.y, scan.theta))
         kmax = self.geometry.kmax(scan)
         mode: Mode = "turn" if self.rotate_mode else "move"
-        mandate = victory(scan, goal, self.geometry, kmax)
-        timings: dict[str, float] = {}
+        mandate = victory(scan, target, self.geometry, kmax)  # Victory keeps the real target
+        every = self.profile.actions.names
+        plan = guidance.plan if guidance is not None else None
         if mandate is not None:
             # VICTORY chose among every action, whatever the alternation would have offered.
-            every = self.profile.actions.names
-            decision = Decision(mandate, "victory", mode, goal, every, {}, {}, kmax, timings)
+            decision = Decision(mandate, "victory", mode, target, every, {}, {}, kmax, timings,
+                                plan)  # fmt: skip
+        elif guidance is not None and (enforced := self._enforce(scan, guidance, kmax)):
+            vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every)
+            assert guidance.waypoint is not None
+            decision = Decision(enforced, ENFORCER, mode, guidance.waypoint, every, vetoes, {},
+                                kmax, timings, plan)  # fmt: skip
         else:
-            decision = self._vote(scan, goal, mode, kmax, model, timings)
+            decision = self._vote(scan, goal, mode, kmax, model, timings, plan)
         timings["decide_ms"] = (time.perf_counter() - start) * 1e3
         self._chose(decision.action)
         return decision
 
+    def _enforce(self, scan: Scan, guidance: Guidance, kmax: int) -> str | None:
+        """The Enforcer toward the current waypoint (None: no plan, or it abstains)."""
+        tier_two = self.tier_two
+        if guidance.waypoint is None or tier_two is None or tier_two.params is None:
+            return None
+        here = (scan.x, scan.y)
+        return enforcer(
+            scan, guidance.waypoint, self.geometry, kmax, self.history,
+            clear=lambda p: tier_two.clear(here, p, tier_two.body),
+            seen=lambda p: tier_two.seen(here, p), params=tier_two.params.follow,
+        )  # fmt: skip
+
     def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,
-              model: Any, timings: dict[str, float]) -> Decision:  # fmt: skip
+              model: Any, timings: dict[str, float], plan: Plan | None = None,
+              ) -> Decision:  # fmt: skip
         table = self.profile.actions
         mode_set = table.turn_set if mode == "turn" else table.move_set
         vetoes = avoid_walls(kmax, mode_set) | not_opposite(self.history, mode_set)
         candidates = tuple(a for a in mode_set if a not in vetoes)
         if candidates == (PAUSE,) or not candidates:
-            return Decision(PAUSE, "tier3", mode, goal, (PAUSE,), vetoes, {}, kmax, timings)
+            return Decision(PAUSE, "tier3", mode, goal, (PAUSE,), vetoes, {}, kmax, timings, plan)
         px, py, turns = expected_positions(scan, candidates, table)
         situation = Situation(scan, goal, mode, candidates, px, py, turns, self.visited, model)
         comments: dict[str, dict[str, float]] = {}
@@ -159,4 +194,4 @@ class DecisionCycle:
             best = np.arange(len(candidates))
         choice = int(best[0] if len(best) == 1 else self.rng.choice(best))
         return Decision(candidates[choice], "tier3", mode, goal, candidates, vetoes, comments,
-                        kmax, timings)  # fmt: skip
+                        kmax, timings, plan)  # fmt: skip

@@ -128,6 +128,10 @@ class Mission:
             scan=state.ranges,
             model_revision=revision,
             timings=decision.timings,
+            plan=decision.plan,
+            # tier 3 pursues a waypoint, not the target itself
+            plan_active=decision.plan is not None
+            and decision.plan.current < len(decision.plan.waypoints),
         )
         self.next_decision += 1
         return step

@@ -9,8 +9,9 @@ from importlib import resources
 from typing import Any, Literal
 
 from common.actions import ActionTable, action_table
+from services.controller.tier2.params import Tier2Params, parse_tier2
 
-PROFILES = ("paper", "spec", "head")
+PROFILES = ("paper", "spec", "head", "plan")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ class ControllerProfile:
     explorer_memory: Literal["pose_change", "decision", "unique"]
     commonsense: tuple[str, ...]
     spatial: tuple[str, ...]
+    #: SemaFORR's deliberative tier 2 (the `plan` profile); None: the paper's two tiers.
+    tier2: Tier2Params | None = None
 
     @property
     def corridor_half_width(self) -> float:
@@ -79,6 +82,7 @@ def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
         explorer_memory=data["explorer"]["memory"],
         commonsense=tuple(data["advisors"]["commonsense"]),
         spatial=tuple(data["advisors"]["spatial"]),
+        tier2=parse_tier2(data["tier2"]) if "tier2" in data else None,
     )
 
 

@@ -1,0 +1,203 @@
+"""Per-cell maps the planners search and score by: the wall-aware base cost from the grid,
+and the multipliers that say where the spatial model knows the floor (regions with their
+exits, trails, conveyors, the skeleton), rasterised onto the grid once per model revision."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from services.controller.tier2.grid import OccupancyGrid
+from services.controller.tier2.params import CostParams, ModelPlannerParams
+from services.spatial_model.queries import ModelIndex
+
+FloatArray = npt.NDArray[np.float64]
+CostArray = npt.NDArray[np.float32]
+BLOCKED = -1.0
+
+
+@numba.njit(cache=True, nogil=True)
+def _base_cost(dist: CostArray, observed: npt.NDArray[np.bool_], lethal: float, radius: float,
+               weight: float, unknown: float, out: CostArray) -> None:  # fmt: skip
+    span = max(radius - lethal, 1e-9)
+    for i in range(dist.shape[0]):
+        d = dist[i]
+        if d < lethal:
+            out[i] = BLOCKED
+            continue
+        c = 1.0
+        if d < radius:
+            f = (radius - d) / span
+            c += weight * f * f
+        if not observed[i]:
+            c += unknown
+        out[i] = c
+
+
+def base_cost(grid: OccupancyGrid, cost: CostParams, lethal: float) -> CostArray:
+    """Cost per metre of every cell: 1, plus the nearness to walls (quadratic from
+    `wall_weight` at the lethal distance to 0 at `cost_radius`), plus `unknown_cost` where
+    never seen; BLOCKED (negative) nearer a wall than `lethal`."""
+    out = np.empty(grid.nx * grid.ny, dtype=np.float32)
+    _base_cost(grid.dist, grid.observed, lethal, cost.cost_radius, cost.wall_weight,
+               cost.unknown_cost, out)  # fmt: skip
+    return out
+
+
+def open_around(base: CostArray, grid: OccupancyGrid, x: float, y: float, within: float,
+                physical: float, value: float) -> None:  # fmt: skip
+    """Let a search leave (or reach) a place in the lethal margin: cells within `within`
+    of (x, y) that the robot's disc physically fits (clear by `physical`) stay passable,
+    at the dearest unblocked cost."""
+    c = grid.cell
+    i0 = max(int((x - within - grid.x0) / c), 0)
+    i1 = min(int((x + within - grid.x0) / c) + 1, grid.nx)
+    j0 = max(int((y - within - grid.y0) / c), 0)
+    j1 = min(int((y + within - grid.y0) / c) + 1, grid.ny)
+    if i0 >= i1 or j0 >= j1:
+        return
+    jj, ii = np.mgrid[j0:j1, i0:i1]
+    flat = (jj * grid.nx + ii).ravel()
+    cx = grid.x0 + (ii.ravel() + 0.5) * c
+    cy = grid.y0 + (jj.ravel() + 0.5) * c
+    near = np.hypot(cx - x, cy - y) <= within
+    fits = grid.dist[flat] >= physical
+    chosen = flat[near & fits & (base[flat] < 0)]
+    base[chosen] = value
+
+
+@numba.njit(cache=True, nogil=True)
+def _paint_discs(out: CostArray, nx: int, ny: int, x0: float, y0: float, cell: float,
+                 xs: FloatArray, ys: FloatArray, rs: FloatArray, value: float) -> None:  # fmt: skip
+    for k in range(xs.shape[0]):
+        r = rs[k]
+        i0 = max(math.floor((xs[k] - r - x0) / cell), 0)
+        i1 = min(math.floor((xs[k] + r - x0) / cell) + 1, nx)
+        j0 = max(math.floor((ys[k] - r - y0) / cell), 0)
+        j1 = min(math.floor((ys[k] + r - y0) / cell) + 1, ny)
+        for j in range(j0, j1):
+            cy = y0 + (j + 0.5) * cell - ys[k]
+            for i in range(i0, i1):
+                cx = x0 + (i + 0.5) * cell - xs[k]
+                if cx * cx + cy * cy <= r * r:
+                    out[j * nx + i] = value
+
+
+@numba.njit(cache=True, nogil=True)
+def _paint_segments(out: CostArray, nx: int, ny: int, x0: float, y0: float, cell: float,
+                    seg: FloatArray, width: float, value: float) -> None:  # fmt: skip
+    for k in range(seg.shape[0]):
+        ax, ay, bx, by = seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3]
+        i0 = max(math.floor((min(ax, bx) - width - x0) / cell), 0)
+        i1 = min(math.floor((max(ax, bx) + width - x0) / cell) + 1, nx)
+        j0 = max(math.floor((min(ay, by) - width - y0) / cell), 0)
+        j1 = min(math.floor((max(ay, by) + width - y0) / cell) + 1, ny)
+        ex = bx - ax
+        ey = by - ay
+        ll = ex * ex + ey * ey
+        for j in range(j0, j1):
+            py = y0 + (j + 0.5) * cell
+            for i in range(i0, i1):
+                px = x0 + (i + 0.5) * cell
+                t = 0.0
+                if ll > 0:
+                    t = min(max(((px - ax) * ex + (py - ay) * ey) / ll, 0.0), 1.0)
+                dx = px - (ax + t * ex)
+                dy = py - (ay + t * ey)
+                if dx * dx + dy * dy <= width * width:
+                    out[j * nx + i] = value
+
+
+def skeleton_edges(index: ModelIndex) -> list[tuple[int, int, tuple[float, float],
+                                                     tuple[float, float], float]]:  # fmt: skip
+    """Every skeleton edge as (a, b, exit of a toward b, exit of b toward a, length of
+    centre a -> exit -> exit -> centre b), taking the pair of exits that is shortest."""
+    regions = index.model.regions
+    out = []
+    for a, b in index.model.skeleton:
+        if a >= len(regions) or b >= len(regions):
+            continue
+        ra, rb = regions[a], regions[b]
+        best: tuple[float, tuple[float, float], tuple[float, float]] | None = None
+        for ea in (e for e in ra.exits if e.to == b):
+            for eb in (e for e in rb.exits if e.to == a):
+                length = (math.hypot(ea.x - ra.x, ea.y - ra.y)
+                          + math.hypot(eb.x - ea.x, eb.y - ea.y)
+                          + math.hypot(rb.x - eb.x, rb.y - eb.y))  # fmt: skip
+                if best is None or length < best[0]:
+                    best = (length, (ea.x, ea.y), (eb.x, eb.y))
+        if best is not None:
+            out.append((a, b, best[1], best[2], best[0]))
+    return out
+
+
+@dataclass
+class ModelMaps:
+    """The multipliers of one model revision on one grid extent (None: nothing known)."""
+
+    key: tuple[int, float, float, int, int]
+    regions: CostArray | None
+    trails: CostArray | None
+    conveyors: CostArray | None
+    skeleton: CostArray | None
+
+
+def model_maps(index: ModelIndex | None, grid: OccupancyGrid,
+               params: ModelPlannerParams) -> ModelMaps:  # fmt: skip
+    key = (index.revision if index else -1, grid.x0, grid.y0, grid.nx, grid.ny)
+    if index is None:
+        return ModelMaps(key, None, None, None, None)
+    model = index.model
+    n, g = grid.nx * grid.ny, grid
+    args = (g.nx, g.ny, g.x0, g.y0, g.cell)
+    regions = trails = conveyors = skeleton = None
+    if model.regions:
+        regions = np.full(n, params.outside_regions, dtype=np.float32)
+        _paint_discs(regions, *args, index.centres[:, 0].copy(), index.centres[:, 1].copy(),
+                     index.radii.copy(), 1.0)  # fmt: skip
+        exits = np.array([(e.x, e.y) for r in model.regions for e in r.exits]).reshape(-1, 2)
+        if len(exits):
+            _paint_discs(regions, *args, exits[:, 0].copy(), exits[:, 1].copy(),
+                         np.full(len(exits), params.exit_radius), 1.0)  # fmt: skip
+    segments = [(a.x, a.y, b.x, b.y) for t in model.trails
+                for a, b in zip(t.markers[:-1], t.markers[1:], strict=True)]  # fmt: skip
+    if segments:
+        trails = np.full(n, params.off_trail, dtype=np.float32)
+        _paint_segments(trails, *args, np.array(segments, dtype=np.float64), params.trail_width,
+                        1.0)  # fmt: skip
+    if model.conveyors:
+        conveyors = _conveyor_map(model.conveyors, model.conveyor_cell, grid, params)
+    edges = skeleton_edges(index)
+    if edges:
+        skeleton = np.full(n, params.off_skeleton, dtype=np.float32)
+        pieces = []
+        for a, b, xa, xb, _ in edges:
+            ca, cb = model.regions[a], model.regions[b]
+            pieces += [(ca.x, ca.y, *xa), (*xa, *xb), (*xb, cb.x, cb.y)]
+        _paint_segments(skeleton, *args, np.array(pieces, dtype=np.float64),
+                        params.skeleton_width, 1.0)  # fmt: skip
+    return ModelMaps(key, regions, trails, conveyors, skeleton)
+
+
+def _conveyor_map(conveyors: dict[str, int], cell: float, grid: OccupancyGrid,
+                  params: ModelPlannerParams) -> CostArray:  # fmt: skip
+    """1 + 1 / count in conveyor cells some trail entered, `no_conveyor` elsewhere."""
+    keys = np.array([[int(v) for v in k.split(",")] for k in conveyors], dtype=np.int64)
+    values = np.array(list(conveyors.values()), dtype=np.float32)
+    lo = keys.min(axis=0)
+    table = np.zeros(tuple(keys.max(axis=0) - lo + 1), dtype=np.float32)
+    table[keys[:, 0] - lo[0], keys[:, 1] - lo[1]] = values
+    xs, ys = grid.centre(np.arange(grid.nx))[0], grid.centre(np.arange(grid.ny) * grid.nx)[1]
+    kx = np.floor(xs / cell).astype(np.int64) - lo[0]
+    ky = np.floor(ys / cell).astype(np.int64) - lo[1]
+    inside_x = (kx >= 0) & (kx < table.shape[0])
+    inside_y = (ky >= 0) & (ky < table.shape[1])
+    counts = np.zeros((grid.ny, grid.nx), dtype=np.float32)
+    sub = table[np.clip(kx, 0, table.shape[0] - 1)][:, np.clip(ky, 0, table.shape[1] - 1)].T
+    counts[:] = np.where(inside_y[:, None] & inside_x[None, :], sub, 0.0)
+    out = np.where(counts > 0, 1.0 + 1.0 / np.maximum(counts, 1.0), params.no_conveyor)
+    return np.asarray(out, dtype=np.float32).ravel()

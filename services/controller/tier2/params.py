@@ -1,0 +1,218 @@
+"""The `[tier2]` section of a controller profile, parsed into typed, checked fields.
+
+Every table refuses keys it does not know, and every value outside its range is refused
+with the field's dotted name, so that a typo in a profile never passes silently.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import msgspec
+
+PLANNERS = ("distance", "regions", "trails", "conveyors", "skeleton")
+
+
+class Tier2Error(ValueError):
+    """A `[tier2]` section that cannot be used, naming the field."""
+
+
+def _positive(name: str, value: float) -> None:
+    if not value > 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+
+
+class GridParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """The occupancy grid built from the robot's scans."""
+
+    #: Where the walls come from: "scans" (the robot's own) or "walls" (the world's true
+    #: walls: an upper bound for comparison, never a default).
+    source: Literal["scans", "walls"] = "scans"
+    #: Cell side (m).
+    cell: float = 0.1
+    #: Log-odds steps (integers): a hit weighs more than a miss, so that beams grazing a
+    #: wall at a shallow angle do not wipe it out.
+    hit: int = 4
+    miss: int = 1
+    #: Log-odds bounds and the level from which a cell counts as occupied.
+    clamp_low: int = -20
+    clamp_high: int = 40
+    occupied_at: int = 1
+    #: A beam clears the cells it crosses up to this far before its end (m).
+    end_gap: float = 0.05
+    #: Margin kept around everything seen, and added when the grid has to grow (m).
+    margin: float = 4.0
+    grow_margin: float = 10.0
+    #: The most cells the grid may hold; beyond that it stops growing and clips.
+    max_cells: int = 60_000_000
+
+    def __post_init__(self) -> None:
+        if not 0.05 <= self.cell <= 0.5:
+            raise ValueError(f"cell must lie in [0.05, 0.5] m, got {self.cell}")
+        if self.hit < 1 or self.miss < 0:
+            raise ValueError("hit must be >= 1 and miss >= 0")
+        if not self.clamp_low < 0 < self.occupied_at <= self.clamp_high:
+            raise ValueError("need clamp_low < 0 < occupied_at <= clamp_high")
+        for name in ("margin", "grow_margin"):
+            _positive(name, getattr(self, name))
+        if self.max_cells < 10_000:
+            raise ValueError(f"max_cells must be >= 10000, got {self.max_cells}")
+
+
+class CostParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Inflation and the soft cost for nearness to walls."""
+
+    #: Cells nearer a wall than the robot's radius plus this are lethal (m).
+    inflation_margin: float = 0.05
+    #: The wall-nearness cost falls to 0 at this distance from a wall (m).
+    cost_radius: float = 1.0
+    #: The cost at the edge of the lethal zone, added to 1 per metre; it falls
+    #: quadratically to 0 at `cost_radius`.
+    wall_weight: float = 3.0
+    #: Added per metre through cells never seen (0: the pure freespace assumption).
+    unknown_cost: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.inflation_margin < 0 or self.wall_weight < 0 or self.unknown_cost < 0:
+            raise ValueError("inflation_margin, wall_weight and unknown_cost must be >= 0")
+        _positive("cost_radius", self.cost_radius)
+
+
+class ModelPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """How the planners that prefer the spatial model weigh the floor off what it knows."""
+
+    #: regions: multiplier outside every learned region (1 inside, and near an exit).
+    outside_regions: float = 3.0
+    #: regions: an exit makes the floor within this distance count as inside (m).
+    exit_radius: float = 0.75
+    #: trails: within this distance of a learned trail the floor counts as on it (m).
+    trail_width: float = 1.0
+    #: trails: multiplier off every trail.
+    off_trail: float = 3.0
+    #: conveyors: multiplier where no trail went; where some did, 1 + 1 / count.
+    no_conveyor: float = 3.0
+    #: skeleton: within this distance of a region-exit-region edge counts as on it (m).
+    skeleton_width: float = 1.0
+    #: skeleton: multiplier off the skeleton.
+    off_skeleton: float = 3.0
+
+    def __post_init__(self) -> None:
+        for name in ("outside_regions", "off_trail", "no_conveyor", "off_skeleton"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        for name in ("exit_radius", "trail_width", "skeleton_width"):
+            _positive(name, getattr(self, name))
+
+
+class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Which planners vote, and how their scores are combined (tier2.md §2)."""
+
+    planners: tuple[str, ...] = PLANNERS
+    #: A candidate whose length exceeds the distance planner's by more than this factor
+    #: is not put to the vote: min-max normalisation erases magnitudes, so without a bound
+    #: a route twice as long can win on a planner's small preference.
+    max_detour: float = 1.25
+
+    def __post_init__(self) -> None:
+        if not self.planners or self.planners[0] != "distance":
+            raise ValueError("planners must start with 'distance' (the shortest plan)")
+        unknown = [p for p in self.planners if p not in PLANNERS]
+        if unknown:
+            raise ValueError(f"unknown planners {unknown}; known: {', '.join(PLANNERS)}")
+        if len(set(self.planners)) != len(self.planners):
+            raise ValueError("planners are listed twice")
+        if self.max_detour < 1:
+            raise ValueError(f"max_detour must be >= 1, got {self.max_detour}")
+
+
+class RouteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Waypoints from a path, and the landmarks a route description names."""
+
+    #: Line-of-sight shortcuts keep this much more than the lethal distance from walls,
+    #: or as much as the path they replace kept, whichever is less (m).
+    shortcut_margin: float = 0.15
+    #: doorway: the passage across the route is at most this wide (m) ...
+    door_width: float = 1.6
+    #: ... and this far before and after it along the route it is wider by `door_widening`.
+    door_flank: float = 0.8
+    door_widening: float = 0.4
+    #: corner: the route turns by at least this much (rad) with a wall within
+    #: `corner_distance` on the inside of the turn.
+    corner_turn: float = 0.35
+    corner_distance: float = 1.2
+
+    def __post_init__(self) -> None:
+        for name in ("door_width", "door_flank", "door_widening", "corner_turn",
+                     "corner_distance"):  # fmt: skip
+            _positive(name, getattr(self, name))
+        if self.shortcut_margin < 0:
+            raise ValueError("shortcut_margin must be >= 0")
+
+
+class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """The Enforcer and when a waypoint counts as passed."""
+
+    #: A waypoint is reached within this distance (m).
+    reach_radius: float = 0.5
+    #: How many later waypoints are tried for a straight, visible shortcut each decision.
+    lookahead: int = 6
+    #: The Enforcer only pursues a waypoint it can see within this range (m).
+    visible_range: float = 20.0
+    #: Heading errors up to this are driven, larger ones turned (rad).
+    turn_tolerance: float = 0.125
+    #: A forward move may drift at most this far sideways off the line to the waypoint (m).
+    lateral_tolerance: float = 0.2
+
+    def __post_init__(self) -> None:
+        for name in ("reach_radius", "visible_range", "turn_tolerance", "lateral_tolerance"):
+            _positive(name, getattr(self, name))
+        if self.lookahead < 0:
+            raise ValueError("lookahead must be >= 0")
+
+
+class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """When a plan is made again."""
+
+    #: Replan after this many decisions on one plan ("budget").
+    every: int = 60
+    #: Replan when the remaining route has not shrunk by `progress_min` m over
+    #: `progress_window` decisions ("no_progress").
+    progress_window: int = 40
+    progress_min: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.every < 1 or self.progress_window < 1:
+            raise ValueError("every and progress_window must be >= 1")
+        _positive("progress_min", self.progress_min)
+
+
+class Tier2Params(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    grid: GridParams = GridParams()
+    cost: CostParams = CostParams()
+    model: ModelPlannerParams = ModelPlannerParams()
+    vote: VoteParams = VoteParams()
+    route: RouteParams = RouteParams()
+    follow: FollowParams = FollowParams()
+    replan: ReplanParams = ReplanParams()
+
+
+def parse_tier2(data: Any) -> Tier2Params:
+    """The `[tier2]` table as typed parameters; an unknown key or a bad value is refused
+    with its dotted name (e.g. "tier2.follow: unknown key 'reach'")."""
+    try:
+        return msgspec.convert(data, Tier2Params)
+    except msgspec.ValidationError as e:
+        raise Tier2Error(_dotted(str(e))) from None
+
+
+def _dotted(message: str) -> str:
+    """msgspec's "... - at `$.follow`" as "tier2.follow: ..."."""
+    text, sep, where = message.rpartition(" - at `")
+    if not sep:
+        text, where = message, "$`"
+    path = where.rstrip("`").removeprefix("$").replace("[", ".").replace("]", "")
+    field = "tier2" + path
+    unknown = "Object contains unknown field `"
+    if text.startswith(unknown):
+        return f"{field}: unknown key {text[len(unknown) :].rstrip('`')!r}"
+    return f"{field}: {text}"

@@ -1,0 +1,276 @@
+"""Grid searches and straight-line tests, compiled with numba.
+
+`astar` is 8-connected A* over a per-cell cost (metres count `cost` each; a negative cost
+is an obstacle), with the octile heuristic scaled by the least cost, so that it stays
+admissible and every path it returns is optimal. Diagonal steps may not cut a blocked
+corner. The heap and the per-cell bookkeeping are written out in the one function: a call
+per node into another compiled function costs more than the node itself.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+CostArray = npt.NDArray[np.float32]
+
+SQRT2 = math.sqrt(2.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
+          least: float) -> tuple[IntArray, float, int]:  # fmt: skip
+    """(path of flat cells from start to goal, its cost, nodes expanded); an empty path
+    when the goal cannot be reached (or start or goal is blocked)."""
+    n = nx * ny
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    cap = 1024
+    heap_f = np.empty(cap)
+    heap_h = np.empty(cap)
+    heap_c = np.empty(cap, dtype=np.int64)
+    size = 0
+    gx = goal % nx
+    gy = goal // nx
+    diag = SQRT2 - 1.0
+    if cost[start] < 0 or cost[goal] < 0:
+        return np.zeros(0, dtype=np.int64), np.inf, 0
+    g[start] = 0.0
+    # push start
+    sx = start % nx
+    sy = start // nx
+    ddx = abs(sx - gx)
+    ddy = abs(sy - gy)
+    h0 = cell * least * (max(ddx, ddy) + diag * min(ddx, ddy))
+    heap_f[0] = h0
+    heap_h[0] = h0
+    heap_c[0] = start
+    size = 1
+    expanded = 0
+    while size > 0:
+        # pop the least f (ties: the least h, i.e. the deepest node)
+        node = heap_c[0]
+        size -= 1
+        if size > 0:
+            lf = heap_f[size]
+            lh = heap_h[size]
+            lc = heap_c[size]
+            i = 0
+            while True:
+                left = 2 * i + 1
+                if left >= size:
+                    break
+                best = left
+                right = left + 1
+                if right < size and (
+                    heap_f[right] < heap_f[left]
+                    or (heap_f[right] == heap_f[left] and heap_h[right] < heap_h[left])
+                ):
+                    best = right
+                if heap_f[best] < lf or (heap_f[best] == lf and heap_h[best] < lh):
+                    heap_f[i] = heap_f[best]
+                    heap_h[i] = heap_h[best]
+                    heap_c[i] = heap_c[best]
+                    i = best
+                else:
+                    break
+            heap_f[i] = lf
+            heap_h[i] = lh
+            heap_c[i] = lc
+        if closed[node]:
+            continue
+        closed[node] = True
+        expanded += 1
+        if node == goal:
+            break
+        x = node % nx
+        y = node // nx
+        here = cost[node]
+        base = g[node]
+        for k in range(8):
+            if k == 0:
+                dx, dy = 1, 0
+            elif k == 1:
+                dx, dy = -1, 0
+            elif k == 2:
+                dx, dy = 0, 1
+            elif k == 3:
+                dx, dy = 0, -1
+            elif k == 4:
+                dx, dy = 1, 1
+            elif k == 5:
+                dx, dy = 1, -1
+            elif k == 6:
+                dx, dy = -1, 1
+            else:
+                dx, dy = -1, -1
+            x2 = x + dx
+            y2 = y + dy
+            if x2 < 0 or x2 >= nx or y2 < 0 or y2 >= ny:
+                continue
+            nb = y2 * nx + x2
+            if closed[nb]:
+                continue
+            there = cost[nb]
+            if there < 0:
+                continue
+            step = cell
+            if dx != 0 and dy != 0:
+                if cost[y * nx + x2] < 0 or cost[y2 * nx + x] < 0:
+                    continue  # no cutting past a blocked corner
+                step = cell * SQRT2
+            cand = base + step * 0.5 * (here + there)
+            if cand < g[nb]:
+                g[nb] = cand
+                parent[nb] = node
+                ddx = abs(x2 - gx)
+                ddy = abs(y2 - gy)
+                h = cell * least * (max(ddx, ddy) + diag * min(ddx, ddy))
+                f = cand + h
+                if size == cap:
+                    cap *= 2
+                    nf = np.empty(cap)
+                    nh = np.empty(cap)
+                    nc = np.empty(cap, dtype=np.int64)
+                    nf[:size] = heap_f[:size]
+                    nh[:size] = heap_h[:size]
+                    nc[:size] = heap_c[:size]
+                    heap_f = nf
+                    heap_h = nh
+                    heap_c = nc
+                i = size
+                size += 1
+                while i > 0:
+                    up = (i - 1) // 2
+                    if heap_f[up] > f or (heap_f[up] == f and heap_h[up] > h):
+                        heap_f[i] = heap_f[up]
+                        heap_h[i] = heap_h[up]
+                        heap_c[i] = heap_c[up]
+                        i = up
+                    else:
+                        break
+                heap_f[i] = f
+                heap_h[i] = h
+                heap_c[i] = nb
+    if not closed[goal]:
+        return np.zeros(0, dtype=np.int64), np.inf, expanded
+    length = 0
+    node = goal
+    while node != -1:
+        length += 1
+        node = parent[node]
+    path = np.empty(length, dtype=np.int64)
+    node = goal
+    for i in range(length - 1, -1, -1):
+        path[i] = node
+        node = parent[node]
+    return path, g[goal], expanded
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_min(field: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float,
+                cell: float, ax: float, ay: float, bx: float, by: float,
+                skip: float) -> float:  # fmt: skip
+    """The least value of a per-cell field along the segment a-b, sampled every half cell
+    from `skip` metres after a (outside the grid counts as +inf: never seen)."""
+    length = math.hypot(bx - ax, by - ay)
+    steps = math.ceil(length / (0.5 * cell)) + 1
+    least = np.inf
+    for k in range(steps):
+        t = min(k * 0.5 * cell, length)
+        if t < skip and t < length:
+            continue
+        f = t / length if length > 0 else 0.0
+        x = ax + f * (bx - ax)
+        y = ay + f * (by - ay)
+        ix = math.floor((x - x0) / cell)
+        iy = math.floor((y - y0) / cell)
+        if 0 <= ix < nx and 0 <= iy < ny:
+            v = field[iy * nx + ix]
+            if v < least:
+                least = v
+    return least
+
+
+@numba.njit(cache=True, nogil=True)
+def path_integral(field: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float,
+                  cell: float, xs: FloatArray, ys: FloatArray) -> float:  # fmt: skip
+    """The integral of a per-cell field along a polyline (|field| x metres), sampled every
+    half cell; cells outside the grid count as 1 (a blocked cell counts its magnitude)."""
+    total = 0.0
+    for s in range(xs.shape[0] - 1):
+        ax, ay, bx, by = xs[s], ys[s], xs[s + 1], ys[s + 1]
+        length = math.hypot(bx - ax, by - ay)
+        if length == 0:
+            continue
+        steps = max(1, math.ceil(length / (0.5 * cell)))
+        piece = length / steps
+        for k in range(steps):
+            f = (k + 0.5) / steps
+            x = ax + f * (bx - ax)
+            y = ay + f * (by - ay)
+            ix = math.floor((x - x0) / cell)
+            iy = math.floor((y - y0) / cell)
+            v = 1.0
+            if 0 <= ix < nx and 0 <= iy < ny:
+                v = abs(field[iy * nx + ix])
+            total += v * piece
+    return total
+
+
+@numba.njit(cache=True, nogil=True)
+def shortcut(path: IntArray, dist: npt.NDArray[np.float32], nx: int, ny: int, x0: float,
+             y0: float, cell: float, wanted: float, patience: int) -> IntArray:  # fmt: skip
+    """Indices into `path` of the points kept after line-of-sight shortening: from each
+    kept point, the farthest later point reached by a straight segment whose clearance
+    (the distance field) is at least `wanted`, or at least the least clearance of the
+    path it replaces when that is lower (a doorway narrower than `wanted`). The search
+    from a point gives up `patience` points after its last success, which bounds the
+    work on long paths (a later point seen again past a pillar is rare)."""
+    n = path.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    count = 0
+    keep[0] = 0
+    count = 1
+    i = 0
+    while i < n - 1:
+        best = i + 1
+        floor = dist[path[i + 1]]
+        ax = x0 + (path[i] % nx + 0.5) * cell
+        ay = y0 + (path[i] // nx + 0.5) * cell
+        for j in range(i + 2, n):
+            d = dist[path[j]]
+            if d < floor:
+                floor = d
+            need = min(wanted, floor) - 1e-6
+            bx = x0 + (path[j] % nx + 0.5) * cell
+            by = y0 + (path[j] // nx + 0.5) * cell
+            if segment_min(dist, nx, ny, x0, y0, cell, ax, ay, bx, by, 0.0) >= need:
+                best = j
+            elif j - best > patience:
+                break
+        keep[count] = best
+        count += 1
+        i = best
+    return keep[:count]
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_seen(observed: npt.NDArray[np.bool_], nx: int, ny: int, x0: float, y0: float,
+                 cell: float, ax: float, ay: float, bx: float, by: float) -> bool:  # fmt: skip
+    """Whether every cell along the segment a-b (sampled every half cell) has been seen."""
+    length = math.hypot(bx - ax, by - ay)
+    steps = math.ceil(length / (0.5 * cell)) + 1
+    for k in range(steps):
+        f = min(k * 0.5 * cell, length) / length if length > 0 else 0.0
+        ix = math.floor((ax + f * (bx - ax) - x0) / cell)
+        iy = math.floor((ay + f * (by - ay) - y0) / cell)
+        if not (0 <= ix < nx and 0 <= iy < ny) or not observed[iy * nx + ix]:
+            return False
+    return True
