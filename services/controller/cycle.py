@@ -21,7 +21,7 @@ from common.records import Plan
 from services.controller.advisors.base import Advisor
 from services.controller.advisors.commonsense import COMMONSENSE
 from services.controller.advisors.spatial import spatial_advisors
-from services.controller.enforcer import ENFORCER, enforcer
+from services.controller.enforcer import ENFORCER, Enforcer
 from services.controller.perception import Scan
 from services.controller.profile import ControllerProfile
 from services.controller.situation import Mode, Situation, expected_positions
@@ -79,6 +79,8 @@ class DecisionCycle:
         if tier_two is None and profile.tier2 is not None:
             tier_two = TierTwo(profile, self.rng, walls)
         self.tier_two = tier_two
+        self.enforcer = (Enforcer(self.geometry, tier_two.params.follow)
+                         if tier_two is not None else None)  # fmt: skip
         self.new_target()
 
     def new_target(self) -> None:
@@ -90,6 +92,8 @@ class DecisionCycle:
                 reset()  # the Trailer forgets its chosen trail
         if getattr(self, "tier_two", None) is not None:
             self.tier_two.new_target()  # type: ignore[union-attr]
+        if getattr(self, "enforcer", None) is not None:
+            self.enforcer.reset()  # type: ignore[union-attr]
         self.history: list[str] = []
         self._visited: list[tuple[float, float]] = []
         self._last_pose: tuple[float, float, float] | None = None
@@ -154,14 +158,14 @@ class DecisionCycle:
 
     def _enforce(self, scan: Scan, guidance: Guidance, kmax: int) -> str | None:
         """The Enforcer toward the current waypoint (None: no plan, or it abstains)."""
-        tier_two = self.tier_two
-        if guidance.waypoint is None or tier_two is None or tier_two.params is None:
+        tier_two, enforcer = self.tier_two, self.enforcer
+        if guidance.waypoint is None or tier_two is None or enforcer is None:
             return None
         here = (scan.x, scan.y)
-        return enforcer(
-            scan, guidance.waypoint, self.geometry, kmax, self.history,
-            clear=lambda p: tier_two.clear(here, p, tier_two.body),
-            seen=lambda p: tier_two.seen(here, p), params=tier_two.params.follow,
+        return enforcer.decide(
+            scan, guidance.waypoint, kmax, self.history,
+            clear=lambda p: tier_two.clear(here, p, tier_two.drive),
+            seen=lambda p: tier_two.seen(here, p), door=guidance.door,
         )  # fmt: skip
 
     def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,

@@ -71,6 +71,30 @@ def open_around(base: CostArray, grid: OccupancyGrid, x: float, y: float, within
 
 
 @numba.njit(cache=True, nogil=True)
+def _add_discs(out: CostArray, nx: int, ny: int, x0: float, y0: float, cell: float,
+               xs: FloatArray, ys: FloatArray, r: float, value: float) -> None:  # fmt: skip
+    for k in range(xs.shape[0]):
+        i0 = max(math.floor((xs[k] - r - x0) / cell), 0)
+        i1 = min(math.floor((xs[k] + r - x0) / cell) + 1, nx)
+        j0 = max(math.floor((ys[k] - r - y0) / cell), 0)
+        j1 = min(math.floor((ys[k] + r - y0) / cell) + 1, ny)
+        for j in range(j0, j1):
+            cy = y0 + (j + 0.5) * cell - ys[k]
+            for i in range(i0, i1):
+                cx = x0 + (i + 0.5) * cell - xs[k]
+                t = j * nx + i
+                if cx * cx + cy * cy <= r * r and out[t] >= 0:
+                    out[t] += value
+
+
+def add_discs(base: CostArray, grid: OccupancyGrid, points: FloatArray, radius: float,
+              value: float) -> None:  # fmt: skip
+    """Add `value` per metre to the unblocked cells within `radius` of each point."""
+    _add_discs(base, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell, points[:, 0].copy(),
+               points[:, 1].copy(), radius, value)  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True)
 def _paint_discs(out: CostArray, nx: int, ny: int, x0: float, y0: float, cell: float,
                  xs: FloatArray, ys: FloatArray, rs: FloatArray, value: float) -> None:  # fmt: skip
     for k in range(xs.shape[0]):

@@ -62,8 +62,10 @@ class GridParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 class CostParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     """Inflation and the soft cost for nearness to walls."""
 
-    #: Cells nearer a wall than the robot's radius plus this are lethal (m).
-    inflation_margin: float = 0.05
+    #: Cells nearer a wall than the robot's radius plus this are lethal (m). AvoidWalls
+    #: keeps a corridor of the radius plus its 0.1 m buffer clear: a passage narrower than
+    #: that is one tier 1 will not drive through.
+    inflation_margin: float = 0.105
     #: The wall-nearness cost falls to 0 at this distance from a wall (m).
     cost_radius: float = 1.0
     #: The cost at the edge of the lethal zone, added to 1 per metre; it falls
@@ -140,10 +142,17 @@ class RouteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: `corner_distance` on the inside of the turn.
     corner_turn: float = 0.35
     corner_distance: float = 1.2
+    #: Doorways narrower than this get a line-up point on their axis `lineup` m before
+    #: (down to `lineup_min` where the floor is short) and an exit point `exit` m after.
+    thread_width: float = 1.0
+    lineup: float = 0.8
+    lineup_min: float = 0.5
+    exit: float = 0.6
 
     def __post_init__(self) -> None:
         for name in ("door_width", "door_flank", "door_widening", "corner_turn",
-                     "corner_distance"):  # fmt: skip
+                     "corner_distance", "thread_width", "lineup", "lineup_min",
+                     "exit"):  # fmt: skip
             _positive(name, getattr(self, name))
         if self.shortcut_margin < 0:
             raise ValueError("shortcut_margin must be >= 0")
@@ -162,9 +171,20 @@ class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     turn_tolerance: float = 0.125
     #: A forward move may drift at most this far sideways off the line to the waypoint (m).
     lateral_tolerance: float = 0.2
+    #: A tight door's line-up point counts as reached this near (m), or once the robot
+    #: stands within `thread_cone` (rad) of the door's axis, at most `thread_range` (m)
+    #: before it; from there the door is threaded: the heading line must pass within
+    #: `thread_offset` (m) of the centre, and a move may go `thread_through` (m) past it.
+    lineup_radius: float = 0.12
+    thread_range: float = 1.6
+    thread_cone: float = 0.15
+    thread_offset: float = 0.012
+    thread_through: float = 0.6
 
     def __post_init__(self) -> None:
-        for name in ("reach_radius", "visible_range", "turn_tolerance", "lateral_tolerance"):
+        for name in ("reach_radius", "visible_range", "turn_tolerance", "lateral_tolerance",
+                     "lineup_radius", "thread_range", "thread_cone", "thread_offset",
+                     "thread_through"):  # fmt: skip
             _positive(name, getattr(self, name))
         if self.lookahead < 0:
             raise ValueError("lookahead must be >= 0")
@@ -179,11 +199,21 @@ class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: `progress_window` decisions ("no_progress").
     progress_window: int = 40
     progress_min: float = 0.5
+    #: Where the robot made no progress toward a waypoint it could not reach (a doorway
+    #: too tight for AvoidWalls, a gap the grid shows but tier 1 will not drive), the floor
+    #: within `strike_radius` costs `strike_cost` more per metre from then on, so that the
+    #: next plan tries another way if there is one. At most `max_strikes` are kept.
+    strike_radius: float = 0.6
+    strike_cost: float = 30.0
+    max_strikes: int = 500
 
     def __post_init__(self) -> None:
         if self.every < 1 or self.progress_window < 1:
             raise ValueError("every and progress_window must be >= 1")
         _positive("progress_min", self.progress_min)
+        _positive("strike_radius", self.strike_radius)
+        if self.strike_cost < 0 or self.max_strikes < 0:
+            raise ValueError("strike_cost and max_strikes must be >= 0")
 
 
 class Tier2Params(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

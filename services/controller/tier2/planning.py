@@ -18,10 +18,17 @@ import msgspec
 import numpy as np
 
 from common.records import Plan, PlanCandidate, Waypoint
+from services.controller.enforcer import Door
 from services.controller.perception import Scan
 from services.controller.profile import ControllerProfile
 from services.controller.tier2.grid import OccupancyGrid, from_walls, grid_around
-from services.controller.tier2.maps import ModelMaps, base_cost, model_maps, open_around
+from services.controller.tier2.maps import (
+    ModelMaps,
+    add_discs,
+    base_cost,
+    model_maps,
+    open_around,
+)
 from services.controller.tier2.params import Tier2Params
 from services.controller.tier2.planners import (
     Candidate,
@@ -31,7 +38,7 @@ from services.controller.tier2.planners import (
     runner_up,
     vote,
 )
-from services.controller.tier2.route import Route
+from services.controller.tier2.route import DOOR, LINEUP, Route
 from services.controller.tier2.search import segment_min, segment_seen
 from services.spatial_model.queries import ModelIndex
 
@@ -49,6 +56,8 @@ class Guidance:
     waypoint: tuple[float, float] | None
     plan: Plan | None
     timings: dict[str, float] = field(default_factory=dict)
+    #: The tight doorway the current waypoint lines up for or threads, if any.
+    door: Door | None = None
 
 
 class TierTwo:
@@ -62,8 +71,10 @@ class TierTwo:
         self.params: Tier2Params = profile.tier2
         self.rng = rng
         cost = self.params.cost
-        #: A* keeps this far from walls; the robot's disc fits anywhere beyond `body`.
+        #: A* keeps this far from walls; a straight line AvoidWalls will drive keeps
+        #: `drive` (its corridor's half-width); the robot's disc fits beyond `body`.
         self.lethal = profile.robot_radius + cost.inflation_margin
+        self.drive = profile.corridor_half_width
         self.body = profile.robot_radius
         self.grid: OccupancyGrid | None = None
         if self.params.grid.source == "walls":
@@ -72,6 +83,8 @@ class TierTwo:
             self.grid = from_walls(self.params.grid, cost.cost_radius, walls)
         self._maps: ModelMaps | None = None
         self.plans = 0
+        #: Places where a plan got stuck (kept across targets: the floor does not change).
+        self.strikes: list[tuple[float, float]] = []
         self.new_target()
 
     # ------------------------------------------------------------------ state
@@ -128,7 +141,7 @@ class TierTwo:
                     continue
                 f = (length - END_SKIP) / length
                 b = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
-            clear = self.clear(a, b, self.body) if k == 0 else self._leg_clear(a, b)
+            clear = self.clear(a, b, self.drive) if k == 0 else self._leg_clear(a, b)
             if not clear:
                 return True
         return False
@@ -137,7 +150,7 @@ class TierTwo:
         g = self.grid
         assert g is not None
         return bool(segment_min(g.dist, g.nx, g.ny, g.x0, g.y0, g.cell, a[0], a[1], b[0], b[1],
-                                0.0) >= self.body)  # fmt: skip
+                                0.0) >= self.drive)  # fmt: skip
 
     # ------------------------------------------------------------------ each decision
 
@@ -159,6 +172,8 @@ class TierTwo:
         here = (scan.x, scan.y)
         reason = self._reason(here, target)
         planning_ms = 0.0
+        if reason == "no_progress":
+            self._strike(here)
         if reason:
             started = time.perf_counter()
             self._plan(scan, target, model if isinstance(model, ModelIndex) else None, reason)
@@ -178,7 +193,7 @@ class TierTwo:
             waypoint = self._point(self.current)
             goal = target if self.current >= len(self.route.waypoints) else waypoint
         timings["tier2_ms"] = (time.perf_counter() - began) * 1e3
-        return Guidance(goal, waypoint, plan, timings)
+        return Guidance(goal, waypoint, plan, timings, self.door())
 
     def _reason(self, here: tuple[float, float], target: tuple[float, float]) -> str:
         r = self.params.replan
@@ -196,20 +211,69 @@ class TierTwo:
 
     def _advance(self, scan: Scan) -> None:
         """Pass waypoints within reach, and jump to the farthest of the next few that the
-        robot sees and can drive to in a straight line."""
+        robot sees and can drive to in a straight line; a tight door's line-up point and
+        the door itself are passed only by the rules of threading."""
         assert self.route is not None
         f = self.params.follow
         n = len(self.route.waypoints)
         here = (scan.x, scan.y)
-        while self.current < n and math.dist(here, self._point(self.current)) < f.reach_radius:
+        while self.current < n and self._passed(here, self.current):
             self.current += 1
-        for j in range(min(n, self.current + f.lookahead), self.current, -1):
+        roles = self.route.roles
+        bound = min(n, self.current + f.lookahead)
+        for j in range(self.current + 1, bound + 1):
+            if j < n and roles[j] in (LINEUP, DOOR):
+                bound = j  # jump to a line-up point at most, never past it
+                break
+        for j in range(bound, self.current, -1):
+            if roles[self.current] in (LINEUP, DOOR):
+                break
             p = self._point(j)
             if (math.dist(here, p) <= f.visible_range
                     and scan.can_see_point(p[0], p[1], VISIBLE_EPSILON)
                     and self.clear(here, p, self.lethal)):  # fmt: skip
                 self.current = j
                 break
+
+    def _passed(self, here: tuple[float, float], j: int) -> bool:
+        assert self.route is not None
+        f = self.params.follow
+        role = self.route.roles[j]
+        point = self._point(j)
+        if role in (LINEUP, DOOR):
+            cx, cy = float(self.route.centres[j, 0]), float(self.route.centres[j, 1])
+            ax, ay = float(self.route.axes[j, 0]), float(self.route.axes[j, 1])
+            along = (cx - here[0]) * ax + (cy - here[1]) * ay
+            lateral = abs(-(cx - here[0]) * ay + (cy - here[1]) * ax)
+            if role == DOOR:
+                return along <= 0.05  # through the door's plane
+            in_cone = 0.05 < along <= f.thread_range and lateral <= along * math.tan(f.thread_cone)
+            return in_cone or math.dist(here, point) < f.lineup_radius
+        return math.dist(here, point) < f.reach_radius
+
+    def door(self) -> Door | None:
+        """The tight door the current waypoint belongs to (line-up point or the door)."""
+        if self.route is None or self.current >= len(self.route.waypoints):
+            return None
+        role = self.route.roles[self.current]
+        if role not in (LINEUP, DOOR):
+            return None
+        c, axis = self.route.centres[self.current], self.route.axes[self.current]
+        return Door((float(c[0]), float(c[1])), (float(axis[0]), float(axis[1])),
+                    lining_up=role == LINEUP)  # fmt: skip
+
+    def _strike(self, here: tuple[float, float]) -> None:
+        """Remember where the plan could not be followed: the current waypoint when it is
+        near (the robot could not get to it), else the route a metre ahead."""
+        r = self.params.replan
+        if r.max_strikes == 0 or self.route is None:
+            return
+        point = self._point(self.current)
+        if math.dist(here, point) > 2.5:
+            f = 1.0 / max(math.dist(here, point), 1e-9)
+            point = (here[0] + f * (point[0] - here[0]), here[1] + f * (point[1] - here[1]))
+        self.strikes.append(point)
+        del self.strikes[: -r.max_strikes]
 
     # ------------------------------------------------------------------ planning
 
@@ -264,6 +328,10 @@ class TierTwo:
         physical = self.body - 0.5 * g.cell
         open_around(base, g, scan.x, scan.y, near + 0.3, physical, dearest)
         open_around(base, g, goal[0], goal[1], near, physical, dearest)
+        if self.strikes:
+            strikes = np.array(self.strikes, dtype=np.float64)
+            add_discs(base, g, strikes, self.params.replan.strike_radius,
+                      self.params.replan.strike_cost)  # fmt: skip
         maps = self._model_maps(index)
         fields = objective_fields(base, maps, self.params.vote.planners)
         request = Request(g, (scan.x, scan.y), goal, fields, self.lethal, self.params, index)

@@ -19,8 +19,9 @@ A waypoint that is both (a turn inside a doorway) is a "doorway", the more telli
 
 from __future__ import annotations
 
+import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -28,7 +29,7 @@ import numpy.typing as npt
 
 from services.controller.tier2.grid import OccupancyGrid
 from services.controller.tier2.params import RouteParams
-from services.controller.tier2.search import shortcut
+from services.controller.tier2.search import segment_min, shortcut
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -40,12 +41,30 @@ SAME_POINT = 0.3
 PATIENCE = 40
 
 
+LINEUP, DOOR, EXIT = "lineup", "door", "exit"
+
+
 @dataclass(frozen=True)
 class Route:
-    """start, the waypoints, goal (as rows of `points`), and each waypoint's landmark."""
+    """start, the waypoints, goal (as rows of `points`), each waypoint's landmark, and its
+    role in threading a tight doorway: "lineup" (on the door's axis before it), "door"
+    (its centre), "exit" (on the axis after it), or ""; `axes` holds, for those three,
+    the door's axis (unit, along the route) and `centres` the door's centre."""
 
     points: FloatArray
     landmarks: tuple[str, ...]
+    roles: tuple[str, ...] = ()
+    axes: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    centres: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    def __post_init__(self) -> None:
+        n = len(self.points) - 2
+        if not self.roles:
+            object.__setattr__(self, "roles", ("",) * max(n, 0))
+        if len(self.axes) != max(n, 0):
+            object.__setattr__(self, "axes", np.zeros((max(n, 0), 2)))
+        if len(self.centres) != max(n, 0):
+            object.__setattr__(self, "centres", np.full((max(n, 0), 2), np.nan))
 
     @property
     def waypoints(self) -> FloatArray:
@@ -171,23 +190,45 @@ def _doorways_on(grid: OccupancyGrid, a: FloatArray, b: FloatArray,
             if i == 0 or float(np.hypot(*(p - out[i - 1]))) > 2 * SAME_POINT]  # fmt: skip
 
 
+def _kept(grid: OccupancyGrid, cells: IntArray, wanted: float) -> IntArray:
+    return shortcut(cells, grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell, wanted,
+                    PATIENCE)  # fmt: skip
+
+
 def build_route(grid: OccupancyGrid, cells: IntArray, start: tuple[float, float],
                 goal: tuple[float, float], lethal: float,
                 params: RouteParams) -> Route:  # fmt: skip
-    """The route along a searched path: shortened, with doorways, and landmarks."""
-    keep = shortcut(cells, grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell,
-                    lethal + params.shortcut_margin, PATIENCE)  # fmt: skip
-    xs, ys = grid.centre(cells[keep])
+    """The route along a searched path: shortened, with doorways, and landmarks.
+
+    A path that begins (or ends) in the lethal margin, where the robot stands or the goal
+    was moved to, keeps the point where it leaves (enters) it: shortening across the
+    margin would run the route along the wall the robot must first get away from."""
+    wanted = lethal + params.shortcut_margin
+    clear = grid.dist[cells] >= lethal
+    cuts = [0]
+    if not clear[0] and clear.any():
+        cuts.append(int(np.argmax(clear)))
+    if not clear[-1] and clear.any():
+        cuts.append(len(cells) - 1 - int(np.argmax(clear[::-1])))
+    cuts.append(len(cells) - 1)
+    cuts = sorted(set(cuts))
+    keep: list[int] = [0]
+    for a, b in itertools.pairwise(cuts):
+        if b > a:
+            keep += [a + int(k) for k in _kept(grid, cells[a : b + 1], wanted)[1:]]
+    xs, ys = grid.centre(cells[np.array(keep, dtype=np.int64)])
     points = np.column_stack([xs, ys])
-    points[0] = start
-    points[-1] = goal
     if len(points) == 1:
         points = np.array([start, goal], dtype=np.float64)
-    return route_through(grid, points, params)
+    points[0] = start
+    points[-1] = goal
+    return route_through(grid, points, lethal, params)
 
 
-def route_through(grid: OccupancyGrid, points: FloatArray, params: RouteParams) -> Route:
-    """A route along given points (start ... goal): doorway points added, landmarks set."""
+def route_through(grid: OccupancyGrid, points: FloatArray, lethal: float,
+                  params: RouteParams) -> Route:  # fmt: skip
+    """A route along given points (start ... goal): doorway points added, landmarks set,
+    and tight doorways given a line-up point before and an exit point after."""
     out: list[FloatArray] = [points[0]]
     last = len(points) - 1
     for i in range(last):
@@ -212,4 +253,92 @@ def route_through(grid: OccupancyGrid, points: FloatArray, params: RouteParams) 
             marks.append(CORNER)
         else:
             marks.append("")
-    return Route(route, tuple(marks))
+    return _thread_doors(grid, route, marks, lethal, params)
+
+
+def door_axis(grid: OccupancyGrid, centre: FloatArray, along: FloatArray,
+              limit: float) -> tuple[FloatArray, FloatArray, float]:  # fmt: skip
+    """(centre between the jambs, axis through the door oriented like `along`, width):
+    the axis is perpendicular to the direction in which the passage is narrowest."""
+    best = (math.inf, 0.0, 0.0, 0.0)
+    args = (grid.occ, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell, float(centre[0]),
+            float(centre[1]))  # fmt: skip
+    for k in range(36):
+        phi = math.pi * k / 36
+        ux, uy = math.cos(phi), math.sin(phi)
+        plus = float(ray_to_wall(*args, ux, uy, limit))
+        minus = float(ray_to_wall(*args, -ux, -uy, limit))
+        if plus + minus < best[0]:
+            best = (plus + minus, phi, plus, minus)
+    width, phi, plus, minus = best
+    u = np.array([math.cos(phi), math.sin(phi)])
+    mid = centre + u * (plus - minus) / 2 if math.isfinite(width) else centre
+    n = np.array([-u[1], u[0]])
+    if float(n @ along) < 0:
+        n = -n
+    return mid, n, width
+
+
+def _thread_doors(grid: OccupancyGrid, route: FloatArray, marks: list[str], lethal: float,
+                  params: RouteParams) -> Route:  # fmt: skip
+    """Before every doorway narrower than `thread_width`, a line-up point on its axis, and
+    after it an exit point: AvoidWalls lets the robot through such a door only when it
+    drives in almost along the axis, aimed at the centre (the Enforcer threads it)."""
+    points: list[FloatArray] = [route[0]]
+    landmarks: list[str] = []
+    roles: list[str] = []
+    axes: list[FloatArray] = []
+    centres: list[FloatArray] = []
+    none = np.array([np.nan, np.nan])
+
+    def add(p: FloatArray, mark: str, role: str, axis: FloatArray, c: FloatArray) -> None:
+        points.append(p)
+        landmarks.append(mark)
+        roles.append(role)
+        axes.append(axis)
+        centres.append(c)
+
+    for i in range(1, len(route) - 1):
+        here, mark = route[i], marks[i - 1]
+        threaded = False
+        if mark == DOORWAY:
+            along = route[i + 1] - route[i - 1]
+            along = along / max(float(np.hypot(*along)), 1e-9)
+            c, n, width = door_axis(grid, here, along, params.door_width)
+            if width < params.thread_width:
+                floor = min(lethal, float(_clearance(grid, c, c))) - 0.02
+                low = params.lineup_min
+                entry = _on_axis(grid, points[-1], c, -n, floor, lethal, params.lineup, low)
+                leave = _on_axis(grid, route[i + 1], c, n, floor, lethal, params.exit, low)
+                if entry is not None and leave is not None:
+                    add(entry, "", LINEUP, n, c)
+                    add(c, DOORWAY, DOOR, n, c)
+                    add(leave, "", EXIT, n, c)
+                    threaded = True
+        if not threaded:
+            add(here, mark, "", np.zeros(2), none)
+    points.append(route[-1])
+    return Route(np.array(points).reshape(-1, 2), tuple(landmarks), tuple(roles),
+                 np.array(axes).reshape(-1, 2), np.array(centres).reshape(-1, 2))  # fmt: skip
+
+
+def _clearance(grid: OccupancyGrid, a: FloatArray, b: FloatArray, skip: float = 0.0) -> float:
+    return float(segment_min(grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell,
+                             float(a[0]), float(a[1]), float(b[0]), float(b[1]), skip))  # fmt: skip
+
+
+def _on_axis(grid: OccupancyGrid, neighbour: FloatArray, c: FloatArray, n: FloatArray,
+             floor: float, lethal: float, far: float,
+             near: float) -> FloatArray | None:  # fmt: skip
+    """The point on the door's axis, `far` (or less, down to `near`) from its centre along
+    n, that joins both the door and the neighbouring route point in straight lines on the
+    grid (None: the floor leaves no room to line up)."""
+    d = max(far, near)
+    while d >= near - 1e-9:
+        p = c + d * n
+        if (grid.dist[grid.index(float(p[0]), float(p[1]))] >= lethal
+                and _clearance(grid, p, c) >= floor
+                and _clearance(grid, neighbour, p) >= min(lethal, floor)):  # fmt: skip
+            return p
+        d -= 0.1
+    return None
