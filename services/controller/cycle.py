@@ -161,11 +161,11 @@ class DecisionCycle:
         tier_two, enforcer = self.tier_two, self.enforcer
         if guidance.waypoint is None or tier_two is None or enforcer is None:
             return None
-        here = (scan.x, scan.y)
+        margin = tier_two.drive + tier_two.params.follow.drive_margin
         return enforcer.decide(
             scan, guidance.waypoint, kmax, self.history,
-            clear=lambda p: tier_two.clear(here, p, tier_two.drive),
-            seen=lambda p: tier_two.seen(here, p), door=guidance.door,
+            clear=lambda a, b: tier_two.clear(a, b, margin), seen=tier_two.seen,
+            door=guidance.door,
         )  # fmt: skip
 
     def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,

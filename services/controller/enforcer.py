@@ -85,6 +85,8 @@ class Enforcer:
     geometry: Geometry
     params: FollowParams
     _turns: list[str] = field(default_factory=list, repr=False)
+    #: A side-step under way: the move to make after the turn that began it.
+    _then: str | None = field(default=None, repr=False)
     _for: tuple[float, float] | None = field(default=None, repr=False)
     _sequences: dict[float, list[str]] = field(default_factory=dict, repr=False)
 
@@ -92,18 +94,22 @@ class Enforcer:
         self._sequences = turn_sequences(self.geometry.profile.actions)
 
     def reset(self) -> None:
-        self._turns, self._for = [], None
+        self._turns, self._then, self._for = [], None, None
 
     def decide(self, scan: Scan, point: tuple[float, float], kmax: int, history: list[str],
-               clear: Callable[[tuple[float, float]], bool],
-               seen: Callable[[tuple[float, float]], bool],
+               clear: Callable[[tuple[float, float], tuple[float, float]], bool],
+               seen: Callable[[tuple[float, float], tuple[float, float]], bool],
                door: Door | None = None) -> str | None:  # fmt: skip
         """The action toward `point` (the current waypoint), or None (abstain).
 
-        `clear(p)`: the straight line from the robot to p is drivable on the grid.
-        `seen(p)`: every cell of that line has been seen (for a point behind the robot)."""
+        `clear(a, b)`: the straight line a-b is drivable on the grid (from the robot, past
+        the lethal margin it may stand in). `seen(a, b)`: every cell of it has been seen."""
         if self._for != point:
-            self._turns, self._for = [], point
+            self._turns, self._then, self._for = [], None, point
+        if self._then is not None:
+            move, self._then = self._then, None
+            if int(move.split(":")[1]) <= kmax:
+                return move
         if door is not None and not door.lining_up and self._threading(scan, door):
             return self._thread(scan, door, kmax, history)
         self._turns = []
@@ -117,8 +123,8 @@ class Enforcer:
         point: tuple[float, float],
         kmax: int,
         history: list[str],
-        clear: Callable[[tuple[float, float]], bool],
-        seen: Callable[[tuple[float, float]], bool],
+        clear: Callable[[tuple[float, float], tuple[float, float]], bool],
+        seen: Callable[[tuple[float, float], tuple[float, float]], bool],
         lining_up: bool,
     ) -> str | None:
         table = self.geometry.profile.actions
@@ -129,10 +135,13 @@ class Enforcer:
             return None
         phi = wrap(math.atan2(dy, dx) - scan.theta)
         in_view = scan.angle_min <= phi <= scan.angle_min + (scan.n - 1) * scan.angle_increment
+        here = (scan.x, scan.y)
         if in_view:
-            if not scan.can_see_point(point[0], point[1], VISIBLE_EPSILON) or not clear(point):
+            if not scan.can_see_point(point[0], point[1], VISIBLE_EPSILON):
                 return None
-        elif not (clear(point) and seen(point)):
+            if not clear(here, point):
+                return None
+        elif not (clear(here, point) and seen(here, point)):
             return None
         if abs(phi) > p.turn_tolerance:
             if in_view and self.geometry.kmax(scan, centre=phi) < 1:
@@ -146,8 +155,41 @@ class Enforcer:
         if lining_up:  # land as near the line-up point as the moves allow, a little past
             reach = min(along + p.lineup_radius, reach + p.lineup_radius)
         k = max((i + 1 for i, m in enumerate(table.forward) if m <= reach + 1e-9), default=0)
+        if k >= 1 and kmax == 0:
+            return self._side_step(scan, point, history, clear)
         k = min(k, kmax)
         return f"forward:{k}" if k >= 1 else None
+
+    def _side_step(self, scan: Scan, point: tuple[float, float], history: list[str],
+                   clear: Callable[[tuple[float, float], tuple[float, float]], bool],
+                   ) -> str | None:  # fmt: skip
+        """Facing the waypoint but wedged (AvoidWalls allows no move, a wall corner at the
+        edge of its corridor): turn to the least turn that allows a short move after which
+        the waypoint is nearer and in a straight drivable line, and make that move next."""
+        table = self.geometry.profile.actions
+        best: tuple[float, float, str, str] | None = None
+        here = math.hypot(point[0] - scan.x, point[1] - scan.y)
+        for i, angle in enumerate(table.turn):
+            for side, sign in (("left", 1.0), ("right", -1.0)):
+                delta = sign * angle
+                k = min(self.geometry.kmax(scan, centre=delta), 2)
+                if k < 1:
+                    continue
+                heading = scan.theta + delta
+                step = table.forward[k - 1]
+                qx, qy = scan.x + step * math.cos(heading), scan.y + step * math.sin(heading)
+                nearer = here - math.hypot(point[0] - qx, point[1] - qy)
+                if nearer <= 0 or not clear((qx, qy), point):
+                    continue
+                key = (angle, -nearer, f"{side}:{i + 1}", f"forward:{k}")
+                if best is None or key < best:
+                    best = key
+        if best is None:
+            return None
+        turn = _allowed(best[2], history)
+        if turn is not None:
+            self._then = best[3]
+        return turn
 
     # ------------------------------------------------------------------ threading a door
 

@@ -171,6 +171,9 @@ class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     turn_tolerance: float = 0.125
     #: A forward move may drift at most this far sideways off the line to the waypoint (m).
     lateral_tolerance: float = 0.2
+    #: The Enforcer drives a straight line only if it keeps the AvoidWalls corridor's
+    #: half-width plus this from every wall on the grid (the grid is sampled per cell).
+    drive_margin: float = 0.03
     #: A tight door's line-up point counts as reached this near (m), or once the robot
     #: stands within `thread_cone` (rad) of the door's axis, at most `thread_range` (m)
     #: before it; from there the door is threaded: the heading line must pass within
@@ -182,6 +185,8 @@ class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     thread_through: float = 0.6
 
     def __post_init__(self) -> None:
+        if self.drive_margin < 0:
+            raise ValueError("drive_margin must be >= 0")
         for name in ("reach_radius", "visible_range", "turn_tolerance", "lateral_tolerance",
                      "lineup_radius", "thread_range", "thread_cone", "thread_offset",
                      "thread_through"):  # fmt: skip

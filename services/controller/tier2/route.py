@@ -256,26 +256,56 @@ def route_through(grid: OccupancyGrid, points: FloatArray, lethal: float,
     return _thread_doors(grid, route, marks, lethal, params)
 
 
+@numba.njit(cache=True, nogil=True)
+def _bilinear(dist: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float,
+              cell: float, x: float, y: float) -> float:  # fmt: skip
+    gx = (x - x0) / cell - 0.5
+    gy = (y - y0) / cell - 0.5
+    i = min(max(math.floor(gx), 0), nx - 2)
+    j = min(max(math.floor(gy), 0), ny - 2)
+    fx = min(max(gx - i, 0.0), 1.0)
+    fy = min(max(gy - j, 0.0), 1.0)
+    a = dist[j * nx + i] * (1 - fx) + dist[j * nx + i + 1] * fx
+    b = dist[(j + 1) * nx + i] * (1 - fx) + dist[(j + 1) * nx + i + 1] * fx
+    return float(a * (1 - fy) + b * fy)
+
+
+@numba.njit(cache=True, nogil=True)
+def _ridge(dist: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float, cell: float,
+           cx: float, cy: float, heading: float) -> tuple[float, float, float, float]:  # fmt: skip
+    """The straight line through the door that keeps farthest from the walls: over
+    directions within 35 deg of the route and offsets across it, the line (through
+    (cx, cy) shifted) whose least clearance over +-0.5 m is largest. (x, y, angle, that
+    clearance); ties prefer the route's direction and the planned centre."""
+    best = (-1.0, 0.0, 0.0, 0.0)
+    for a in range(-35, 36):
+        psi = heading + a * math.pi / 180.0
+        ux, uy = math.cos(psi), math.sin(psi)
+        for o in range(-20, 21):
+            px = cx - uy * o * 0.01
+            py = cy + ux * o * 0.01
+            least = np.inf
+            for k in range(-10, 11):
+                v = _bilinear(dist, nx, ny, x0, y0, cell, px + ux * k * 0.05, py + uy * k * 0.05)
+                if v < least:
+                    least = v
+            score = least - 1e-4 * (abs(a) + abs(o))
+            if score > best[0]:
+                best = (score, px, py, psi)
+    return best[1], best[2], best[3], best[0]
+
+
 def door_axis(grid: OccupancyGrid, centre: FloatArray, along: FloatArray,
               limit: float) -> tuple[FloatArray, FloatArray, float]:  # fmt: skip
     """(centre between the jambs, axis through the door oriented like `along`, width):
-    the axis is perpendicular to the direction in which the passage is narrowest."""
-    best = (math.inf, 0.0, 0.0, 0.0)
-    args = (grid.occ, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell, float(centre[0]),
-            float(centre[1]))  # fmt: skip
-    for k in range(36):
-        phi = math.pi * k / 36
-        ux, uy = math.cos(phi), math.sin(phi)
-        plus = float(ray_to_wall(*args, ux, uy, limit))
-        minus = float(ray_to_wall(*args, -ux, -uy, limit))
-        if plus + minus < best[0]:
-            best = (plus + minus, phi, plus, minus)
-    width, phi, plus, minus = best
-    u = np.array([math.cos(phi), math.sin(phi)])
-    mid = centre + u * (plus - minus) / 2 if math.isfinite(width) else centre
-    n = np.array([-u[1], u[0]])
-    if float(n @ along) < 0:
-        n = -n
+    the axis is the ridge of the distance field through the door, the line that keeps
+    farthest from both jambs; the width is measured across it on the grid."""
+    heading = math.atan2(float(along[1]), float(along[0]))
+    x, y, psi, _ = _ridge(grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell,
+                          float(centre[0]), float(centre[1]), heading)  # fmt: skip
+    n = np.array([math.cos(psi), math.sin(psi)])
+    mid = np.array([x, y])
+    width = passage_width(grid, x, y, psi, limit)
     return mid, n, width
 
 
@@ -306,7 +336,7 @@ def _thread_doors(grid: OccupancyGrid, route: FloatArray, marks: list[str], leth
             along = along / max(float(np.hypot(*along)), 1e-9)
             c, n, width = door_axis(grid, here, along, params.door_width)
             if width < params.thread_width:
-                floor = min(lethal, float(_clearance(grid, c, c))) - 0.02
+                floor = min(lethal, float(_clearance(grid, c, c))) - 0.03
                 low = params.lineup_min
                 entry = _on_axis(grid, points[-1], c, -n, floor, lethal, params.lineup, low)
                 leave = _on_axis(grid, route[i + 1], c, n, floor, lethal, params.exit, low)
