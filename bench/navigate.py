@@ -1,36 +1,52 @@
 """Benchmark: controller and simulator in one process (no Zenoh) over a world's targets.
 
 Prints targets reached and decisions per target, per controller profile, and writes
-JSON. Run: `.venv/bin/python bench/navigate.py --world office --profiles paper spec`.
+JSON; for a profile with a tier 2 (`plan`) also the path length against the shortest
+(median), the planning time and the decision cycle without planning (median, p99), and
+why plans were made. Run: `.venv/bin/python bench/navigate.py --world office --profiles
+paper plan`. Worlds: a file or shipped name, `generated:SEED[:WxH]` (default 60x90),
+`hunter[:N][:shuffle=SEED]` (hunter-10's paper230, the first N, optionally shuffled).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import random
 import statistics
 import sys
 from pathlib import Path
 
-from common.benchmarks import write_results
-from services.controller.offline import navigate
+from common.benchmarks import latency, write_results
+from services.controller.offline import navigate, path_ratios
 from services.controller.profile import PROFILES
 from services.sim.generate import generate_office
 from services.sim.world import World, load_world
 from services.spatial_model.keeper import ModelKeeper
+
+SHARED = Path(
+    os.environ.get("WHYNAV_SHARED", Path(__file__).resolve().parents[1].parent / "shared")
+)
+HUNTER = SHARED / "worlds" / "hunter-10.json"
 
 
 def worlds(names: list[str]) -> list[tuple[str, World, list[tuple[float, float]]]]:
     out = []
     for name in names:
         if name.startswith("generated:"):
-            seed = int(name.split(":", 1)[1])
-            world = generate_office(seed, 60, 90)
+            parts = name.split(":")
+            width, height = (float(v) for v in parts[2].split("x")) if len(parts) > 2 else (60, 90)
+            world = generate_office(int(parts[1]), width, height)
             out.append((name, world, world.targets("default")))
         elif name.startswith("hunter"):
-            count = int(name.split(":", 1)[1]) if ":" in name else 40
-            world = load_world(Path(__file__).resolve().parents[1].parent / "shared" / "worlds"
-                               / "hunter-10.json")  # fmt: skip
-            out.append((name, world, world.targets("paper230")[:count]))
+            parts = name.split(":")[1:]
+            world = load_world(HUNTER)
+            targets = world.targets("paper230")
+            shuffle = [p for p in parts if p.startswith("shuffle=")]
+            if shuffle:
+                random.Random(int(shuffle[0].split("=")[1])).shuffle(targets)
+            counts = [int(p) for p in parts if p.isdigit()]
+            out.append((name, world, targets[: counts[0]] if counts else targets[:40]))
         else:
             world = load_world(name)
             out.append((name, world, world.targets("default")))
@@ -41,17 +57,41 @@ def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: Wo
          targets: list[tuple[float, float]], keeper: ModelKeeper) -> dict[str, object]:  # fmt: skip
     o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
                  spatial=not args.no_spatial, keeper=keeper, per_leg=args.per_leg,
-                 run=f"pass-{run}")  # fmt: skip
+                 run=f"pass-{run}", true_walls=args.true_walls)  # fmt: skip
     decisions = sum(o.decisions)
-    return {
+    row: dict[str, object] = {
         "world": label, "profile": profile, "pass": run, "spatial": not args.no_spatial,
-        "per_leg": args.per_leg,
+        "per_leg": args.per_leg, "true_walls": args.true_walls,
         "seed": args.seed, "reached": o.reached, "targets": o.total, "decisions": decisions,
         "decisions_per_target": decisions / max(1, len(o.decisions)),
         "median_decisions_per_target": statistics.median(o.decisions or [0]),
         "collisions": o.collisions, "wall_s": o.wall_s,
         "decisions_per_s": decisions / o.wall_s if o.wall_s else 0.0,
+        "tiers": dict(o.tiers),
     }  # fmt: skip
+    if args.ratios or o.planning_ms:
+        ratios = path_ratios(world, o, targets)
+        row["path_ratio_median"] = statistics.median(ratios) if ratios else None
+        row["path_ratio_p90"] = sorted(ratios)[int(0.9 * (len(ratios) - 1))] if ratios else None
+    if o.planning_ms:
+        row["planning"] = latency(o.planning_ms)
+        row["cycle_without_planning"] = latency(o.cycle_ms)
+        row["replans"] = dict(o.replans)
+        row["failed"] = [i for i, k in enumerate(o.outcomes) if k != "reached"]
+    return row
+
+
+def _print_tier2(row: dict[str, object]) -> None:
+    if row.get("path_ratio_median") is not None:
+        print(f"{'':16s} path / shortest: median {row['path_ratio_median']:.2f}, "
+              f"p90 {row['path_ratio_p90']:.2f}")  # fmt: skip
+    planning, cycle = row.get("planning"), row.get("cycle_without_planning")
+    if isinstance(planning, dict) and isinstance(cycle, dict):
+        print(f"{'':16s} planning: median {planning['median_ms']:.1f} ms, p99 "
+              f"{planning['p99_ms']:.1f} ms ({planning['samples']} plans; "
+              f"{row['replans']}); cycle without planning: median {cycle['median_ms']:.2f} ms, "
+              f"p99 {cycle['p99_ms']:.2f} ms; not reached: {row['failed']}",
+              flush=True)  # fmt: skip
 
 
 def main() -> int:
@@ -69,6 +109,13 @@ def main() -> int:
     parser.add_argument(
         "--passes", type=int, default=1, help="run the targets N times, keeping the learned model"
     )
+    parser.add_argument("--true-walls", action="store_true",
+                        help="tier 2 plans over the world's true walls (upper bound)")  # fmt: skip
+    parser.add_argument(
+        "--ratios",
+        action="store_true",
+        help="path length against the shortest for profiles without a tier 2 too",
+    )
     parser.add_argument("--out", default="bench/results/navigate.json")
     args = parser.parse_args()
     results = []
@@ -85,6 +132,7 @@ def main() -> int:
                     f"collisions {row['collisions']:4d} {row['decisions_per_s']:6.0f} decisions/s",
                     flush=True,
                 )
+                _print_tier2(row)
     write_results(args.out, results)
     return 0
 

@@ -6,16 +6,20 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from common.actions import parse_action
-from common.records import Pose, SensorState
+from common.records import DecisionRecord, Pose, SensorState
 from common.validation import RecordError
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
+from services.sim.reachability import PathGraph, free_space
 from services.sim.simulator import SimConfig, Simulator
-from services.sim.world import World
+from services.sim.world import ROBOT_RADIUS, World
 from services.spatial_model.keeper import ModelKeeper
 
 
@@ -26,17 +30,36 @@ class Outcome:
     decisions: list[int]
     collisions: int
     wall_s: float
+    #: Per finished target: "reached" or "abandoned", where the leg began, and the poses
+    #: the robot decided at (for path lengths against the shortest).
+    outcomes: list[str] = field(default_factory=list)
+    starts: list[tuple[float, float]] = field(default_factory=list)
+    paths: list[list[tuple[float, float]]] = field(default_factory=list)
+    #: Tier 2: the planning time of every replanning decision, the decision time of every
+    #: decision that did not plan, why plans were made, and the tiers that decided.
+    planning_ms: list[float] = field(default_factory=list)
+    cycle_ms: list[float] = field(default_factory=list)
+    replans: Counter[str] = field(default_factory=Counter)
+    tiers: Counter[str] = field(default_factory=Counter)
 
 
 def navigate(world: World, targets: list[tuple[float, float]], profile_name: str, seed: int,
              limit: int | None = None, progress: bool = False, spatial: bool = True,
              keeper: ModelKeeper | None = None, per_leg: bool = False,
-             run: str = "") -> Outcome:  # fmt: skip
+             run: str = "", true_walls: bool = False) -> Outcome:  # fmt: skip
     """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
     in to carry a learned model from an earlier pass). With `per_leg`, a robot that gave
     up on a target is put next to it before the next one, so that one trap does not cost
-    every later target too (semaforr.md §9)."""
+    every later target too (semaforr.md §9). With `true_walls`, a tier 2 plans over the
+    world's true walls instead of its own scans (an upper bound, for comparison)."""
     profile = load_controller_profile(profile_name)
+    if true_walls:
+        if profile.tier2 is None:
+            raise ValueError(f"true_walls: profile {profile_name!r} has no tier 2")
+        import msgspec
+
+        grid = msgspec.structs.replace(profile.tier2.grid, source="walls")
+        profile = tuned(profile, tier2=msgspec.structs.replace(profile.tier2, grid=grid))
     if limit is not None:
         profile = tuned(profile, decision_limit=limit)
     if not spatial:
@@ -44,20 +67,30 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     keeper = keeper if keeper is not None else ModelKeeper()
     sim = Simulator(world, SimConfig(profile="paper" if profile.actions.profile == "paper"
                                      else profile.actions.profile, seed=seed))  # fmt: skip
-    mission = Mission(targets, DecisionCycle(profile, seed=seed), run=run,
+    cycle = DecisionCycle(profile, seed=seed, walls=world.walls if true_walls else None)
+    mission = Mission(targets, cycle, run=run,
                       model=lambda: (keeper.index, keeper.model.revision))  # fmt: skip
     state = sim.state
     collisions = 0
     began = time.perf_counter()
     per_task: list[int] = []
+    out = Outcome(0, len(targets), per_task, 0, 0.0)
+    leg: list[tuple[float, float]] = []
+    start = (state.pose.x, state.pose.y)
     while True:
         step = mission.step(state)
         for event in step.events:
             if spatial:
                 keeper.observe_event(event)
+            if event.kind in ("reached", "abandoned"):
+                out.outcomes.append(event.kind)
+                out.starts.append(start)
+                out.paths.append([*leg, (state.pose.x, state.pose.y)])
+                leg = []
             if per_leg and event.kind == "abandoned" and event.target is not None:
                 state = _place_near(sim, event.target)
             if event.kind in ("reached", "abandoned"):
+                start = (state.pose.x, state.pose.y)
                 per_task.append(event.decisions)
                 if progress:
                     done = len(per_task)
@@ -68,11 +101,45 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
         assert step.action is not None and step.record is not None
         if spatial:
             keeper.observe_record(step.record)
+        _note(out, step.record)
+        leg.append((state.pose.x, state.pose.y))
         result = sim.act(parse_action(step.action))
         collisions += result.collided
         state = result.state
-    reached = mission.outcomes.count("reached")
-    return Outcome(reached, len(targets), per_task, collisions, time.perf_counter() - began)
+    out.reached = mission.outcomes.count("reached")
+    out.collisions = collisions
+    out.wall_s = time.perf_counter() - began
+    return out
+
+
+def _note(out: Outcome, record: DecisionRecord) -> None:
+    tier = str(record.tier)
+    out.tiers[tier] += 1
+    plan = record.plan
+    if plan is not None and plan.replanned:
+        out.planning_ms.append(plan.planning_ms)
+        out.replans[plan.reason] += 1
+    elif "decide_ms" in record.timings:
+        out.cycle_ms.append(record.timings["decide_ms"])
+
+
+def path_ratios(world: World, out: Outcome, targets: list[tuple[float, float]]) -> list[float]:
+    """Path length over the shortest path from the leg's start to its target, for every
+    reached target more than 0.5 m away, measured as the experiment's report does
+    (services/experiment/report.py: PathGraph over cells 0.2 m wide clear of the walls by
+    the robot's radius)."""
+    if not out.outcomes:
+        return []
+    graph = PathGraph(free_space(world, ROBOT_RADIUS, 0.2))
+    shortest = graph.distances(out.starts, targets[: len(out.starts)]).diagonal()
+    ratios = []
+    for kind, start, path, best in zip(out.outcomes, out.starts, out.paths, shortest,
+                                       strict=True):  # fmt: skip
+        if kind != "reached" or not (best > 0.5) or not np.isfinite(best):
+            continue
+        points = np.array([start, *path])
+        ratios.append(float(np.hypot(*np.diff(points, axis=0).T).sum()) / float(best))
+    return ratios
 
 
 def _place_near(sim: Simulator, target: tuple[float, float]) -> SensorState:

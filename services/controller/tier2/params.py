@@ -97,6 +97,9 @@ class ModelPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True
     skeleton_width: float = 1.0
     #: skeleton: multiplier off the skeleton.
     off_skeleton: float = 3.0
+    #: The model planners' A* weighs its heuristic by this (> 1: it searches far less and
+    #: returns a route at most this many times its optimum; the distance planner's is 1).
+    heuristic_weight: float = 1.5
 
     def __post_init__(self) -> None:
         for name in ("outside_regions", "off_trail", "no_conveyor", "off_skeleton"):
@@ -104,6 +107,8 @@ class ModelPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         for name in ("exit_radius", "trail_width", "skeleton_width"):
             _positive(name, getattr(self, name))
+        if self.heuristic_weight < 1:
+            raise ValueError(f"heuristic_weight must be >= 1, got {self.heuristic_weight}")
 
 
 class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -211,12 +216,16 @@ class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     strike_radius: float = 0.6
     strike_cost: float = 30.0
     max_strikes: int = 500
+    #: A newly seen wall across the route replans ("blocked") only within this many metres
+    #: along the route from the robot.
+    block_horizon: float = 10.0
 
     def __post_init__(self) -> None:
         if self.every < 1 or self.progress_window < 1:
             raise ValueError("every and progress_window must be >= 1")
         _positive("progress_min", self.progress_min)
         _positive("strike_radius", self.strike_radius)
+        _positive("block_horizon", self.block_horizon)
         if self.strike_cost < 0 or self.max_strikes < 0:
             raise ValueError("strike_cost and max_strikes must be >= 0")
 

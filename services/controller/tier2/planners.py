@@ -28,7 +28,7 @@ from services.controller.tier2.grid import OccupancyGrid
 from services.controller.tier2.maps import ModelMaps, skeleton_edges
 from services.controller.tier2.params import Tier2Params
 from services.controller.tier2.route import Route, build_route
-from services.controller.tier2.search import astar, path_integral, segment_min
+from services.controller.tier2.search import Searcher, path_integral, segment_min
 from services.spatial_model.queries import ModelIndex
 
 FloatArray = npt.NDArray[np.float64]
@@ -45,10 +45,13 @@ class Request:
     grid: OccupancyGrid
     start: tuple[float, float]
     goal: tuple[float, float]
-    #: Per planner, its cost field (BLOCKED where the robot may not go).
-    fields: dict[str, CostArray]
+    #: The distance planner's cost per metre (BLOCKED where the robot may not go).
+    base: CostArray
+    #: Per voting planner, the multiplier of `base` that is its objective (None: base).
+    fields: dict[str, CostArray | None]
     lethal: float
     params: Tier2Params
+    searcher: Searcher
     index: ModelIndex | None = None
     #: A* work, for the benchmarks: planner -> nodes expanded.
     expanded: dict[str, int] = field(default_factory=dict)
@@ -62,24 +65,21 @@ class Request:
         return self.grid.index(*self.goal)
 
 
-def objective_fields(base: CostArray, maps: ModelMaps,
-                     planners: tuple[str, ...]) -> dict[str, CostArray]:  # fmt: skip
-    """Each voting planner's field; planners whose maps are empty are left out."""
-    out = {"distance": base}
-    blocked = base < 0
+def objective_fields(maps: ModelMaps, planners: tuple[str, ...]) -> dict[str, CostArray | None]:
+    """Each voting planner's multiplier; planners whose maps are empty are left out."""
+    out: dict[str, CostArray | None] = {"distance": None}
     for name in planners[1:]:
         multiplier = getattr(maps, name)
-        if multiplier is None:
-            continue
-        f = base * multiplier
-        f[blocked] = base[blocked]
-        out[name] = f
+        if multiplier is not None:
+            out[name] = multiplier
     return out
 
 
 def search(request: Request, name: str, start: int, goal: int) -> IntArray | None:
     g = request.grid
-    cells, _, expanded = astar(request.fields[name], g.nx, g.ny, start, goal, g.cell, 1.0)
+    weight = 1.0 if name == "distance" else request.params.model.heuristic_weight
+    cells, _, expanded = request.searcher.search(request.base, g.nx, g.ny, start, goal, g.cell,
+                                                 request.fields[name], weight)  # fmt: skip
     request.expanded[name] = request.expanded.get(name, 0) + int(expanded)
     return cells if len(cells) else None
 
@@ -101,7 +101,9 @@ def propose(request: Request, name: str) -> Route | None:
 def score(request: Request, name: str, route: Route) -> float:
     g = request.grid
     pts = route.points
-    return float(path_integral(request.fields[name], g.nx, g.ny, g.x0, g.y0, g.cell,
+    mult = request.fields[name]
+    scale = np.zeros(0, dtype=np.float32) if mult is None else mult
+    return float(path_integral(request.base, scale, g.nx, g.ny, g.x0, g.y0, g.cell,
                                pts[:, 0].copy(), pts[:, 1].copy()))  # fmt: skip
 
 

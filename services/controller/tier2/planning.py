@@ -9,7 +9,6 @@ when the remaining route has not shrunk for a while, and after a budget of decis
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -39,7 +38,7 @@ from services.controller.tier2.planners import (
     vote,
 )
 from services.controller.tier2.route import DOOR, LINEUP, Route
-from services.controller.tier2.search import segment_min, segment_seen
+from services.controller.tier2.search import Searcher, segment_min, segment_seen
 from services.spatial_model.queries import ModelIndex
 
 VISIBLE_EPSILON = 0.05
@@ -82,6 +81,7 @@ class TierTwo:
                 raise ValueError("tier2.grid.source = 'walls' needs the world's walls")
             self.grid = from_walls(self.params.grid, cost.cost_radius, walls)
         self._maps: ModelMaps | None = None
+        self.searcher = Searcher()
         self.plans = 0
         #: Places where a plan got stuck (kept across targets: the floor does not change).
         self.strikes: list[tuple[float, float]] = []
@@ -131,19 +131,32 @@ class TierTwo:
                                  b[1]))  # fmt: skip
 
     def _blocked(self, here: tuple[float, float]) -> bool:
-        """A wall seen since planning crosses the rest of the route."""
+        """A wall seen since planning crosses the rest of the planned route within the
+        horizon. The planned legs are tested, not the line from wherever the robot has
+        drifted to (that is the Enforcer's concern), and blockages farther along the route
+        than `block_horizon` wait until the robot gets nearer (or the budget replans)."""
         assert self.route is not None
-        points = [here, *(self._point(j) for j in range(self.current, len(self.route.points) - 1))]
-        for k, (a, b) in enumerate(itertools.pairwise(points)):
-            if k == len(points) - 2:  # the last leg: stop short of the goal
+        g = self.grid
+        assert g is not None
+        pts = self.route.points
+        horizon = self.params.replan.block_horizon
+        travelled = math.dist(here, self._point(self.current))
+        for k in range(self.current, len(pts) - 1):
+            a = (float(pts[k, 0]), float(pts[k, 1]))
+            b = (float(pts[k + 1, 0]), float(pts[k + 1, 1]))
+            if k > self.current:
+                travelled += math.dist(a, b)
+            if k == len(pts) - 2:  # the last leg: stop short of the goal
                 length = math.dist(a, b)
                 if length <= END_SKIP:
-                    continue
+                    break
                 f = (length - END_SKIP) / length
                 b = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
             clear = self.clear(a, b, self.drive) if k == 0 else self._leg_clear(a, b)
             if not clear:
                 return True
+            if travelled > horizon:
+                break
         return False
 
     def _leg_clear(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
@@ -333,8 +346,9 @@ class TierTwo:
             add_discs(base, g, strikes, self.params.replan.strike_radius,
                       self.params.replan.strike_cost)  # fmt: skip
         maps = self._model_maps(index)
-        fields = objective_fields(base, maps, self.params.vote.planners)
-        request = Request(g, (scan.x, scan.y), goal, fields, self.lethal, self.params, index)
+        fields = objective_fields(maps, self.params.vote.planners)
+        request = Request(g, (scan.x, scan.y), goal, base, fields, self.lethal, self.params,
+                          self.searcher, index)  # fmt: skip
         candidates = gather(request)
         chosen = vote(candidates, self.rng)
         if chosen < 0:

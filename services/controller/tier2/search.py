@@ -23,14 +23,14 @@ SQRT2 = math.sqrt(2.0)
 
 
 @numba.njit(cache=True, nogil=True)
-def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
-          least: float) -> tuple[IntArray, float, int]:  # fmt: skip
-    """(path of flat cells from start to goal, its cost, nodes expanded); an empty path
-    when the goal cannot be reached (or start or goal is blocked)."""
-    n = nx * ny
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
+def _astar(base: CostArray, mult: CostArray, nx: int, ny: int, start: int, goal: int,
+           cell: float, least: float, g: FloatArray, parent: IntArray,
+           stamp: npt.NDArray[np.int32], done: npt.NDArray[np.int32],
+           gen: int) -> tuple[IntArray, float, int]:  # fmt: skip
+    """The search itself over reused buffers: a cell's g and parent are valid when its
+    stamp is `gen`, and it is closed when its `done` is `gen`. The cost of a cell is
+    base x mult (mult empty: base alone); base < 0 is an obstacle."""
+    scaled = mult.shape[0] > 0
     cap = 1024
     heap_f = np.empty(cap)
     heap_h = np.empty(cap)
@@ -39,9 +39,11 @@ def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
     gx = goal % nx
     gy = goal // nx
     diag = SQRT2 - 1.0
-    if cost[start] < 0 or cost[goal] < 0:
+    if base[start] < 0 or base[goal] < 0:
         return np.zeros(0, dtype=np.int64), np.inf, 0
     g[start] = 0.0
+    stamp[start] = gen
+    parent[start] = -1
     # push start
     sx = start % nx
     sy = start // nx
@@ -83,16 +85,16 @@ def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
             heap_f[i] = lf
             heap_h[i] = lh
             heap_c[i] = lc
-        if closed[node]:
+        if done[node] == gen:
             continue
-        closed[node] = True
+        done[node] = gen
         expanded += 1
         if node == goal:
             break
         x = node % nx
         y = node // nx
-        here = cost[node]
-        base = g[node]
+        here = base[node] * mult[node] if scaled else base[node]
+        here_g = g[node]
         for k in range(8):
             if k == 0:
                 dx, dy = 1, 0
@@ -115,18 +117,21 @@ def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
             if x2 < 0 or x2 >= nx or y2 < 0 or y2 >= ny:
                 continue
             nb = y2 * nx + x2
-            if closed[nb]:
+            if done[nb] == gen:
                 continue
-            there = cost[nb]
+            there = base[nb]
             if there < 0:
                 continue
+            if scaled:
+                there *= mult[nb]
             step = cell
             if dx != 0 and dy != 0:
-                if cost[y * nx + x2] < 0 or cost[y2 * nx + x] < 0:
+                if base[y * nx + x2] < 0 or base[y2 * nx + x] < 0:
                     continue  # no cutting past a blocked corner
                 step = cell * SQRT2
-            cand = base + step * 0.5 * (here + there)
-            if cand < g[nb]:
+            cand = here_g + step * 0.5 * (here + there)
+            if stamp[nb] != gen or cand < g[nb]:
+                stamp[nb] = gen
                 g[nb] = cand
                 parent[nb] = node
                 ddx = abs(x2 - gx)
@@ -158,7 +163,7 @@ def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
                 heap_f[i] = f
                 heap_h[i] = h
                 heap_c[i] = nb
-    if not closed[goal]:
+    if done[goal] != gen:
         return np.zeros(0, dtype=np.int64), np.inf, expanded
     length = 0
     node = goal
@@ -171,6 +176,42 @@ def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
         path[i] = node
         node = parent[node]
     return path, g[goal], expanded
+
+
+class Searcher:
+    """A* with its per-cell buffers kept between searches on grids of one size (a search
+    then costs what it expands, not the clearing of a million cells)."""
+
+    def __init__(self) -> None:
+        self._size = -1
+        self._gen = 0
+
+    def _buffers(self, n: int) -> None:
+        if n != self._size or self._gen >= 2**31 - 2:
+            self._g = np.empty(n)
+            self._parent = np.empty(n, dtype=np.int64)
+            self._stamp = np.zeros(n, dtype=np.int32)
+            self._done = np.zeros(n, dtype=np.int32)
+            self._size, self._gen = n, 0
+        self._gen += 1
+
+    def search(self, base: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
+               mult: CostArray | None = None, weight: float = 1.0,
+               ) -> tuple[IntArray, float, int]:  # fmt: skip
+        """(cells from start to goal, cost, nodes expanded); no cells when there is no way.
+        Every cell costs base (x mult) >= 1 per metre, so with `weight` 1 the octile
+        heuristic is admissible and the path optimal; a larger weight searches less and
+        may return a path up to `weight` times the optimum."""
+        self._buffers(nx * ny)
+        scale = np.zeros(0, dtype=np.float32) if mult is None else mult
+        return _astar(base, scale, nx, ny, start, goal, cell, weight, self._g, self._parent,
+                      self._stamp, self._done, self._gen)  # fmt: skip
+
+
+def astar(cost: CostArray, nx: int, ny: int, start: int, goal: int, cell: float,
+          least: float = 1.0) -> tuple[IntArray, float, int]:  # fmt: skip
+    """One search without kept buffers (for a single problem)."""
+    return Searcher().search(cost, nx, ny, start, goal, cell, None, least)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -199,10 +240,13 @@ def segment_min(field: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0:
 
 
 @numba.njit(cache=True, nogil=True)
-def path_integral(field: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float,
-                  cell: float, xs: FloatArray, ys: FloatArray) -> float:  # fmt: skip
-    """The integral of a per-cell field along a polyline (|field| x metres), sampled every
-    half cell; cells outside the grid count as 1 (a blocked cell counts its magnitude)."""
+def path_integral(field: npt.NDArray[np.float32], mult: npt.NDArray[np.float32], nx: int,
+                  ny: int, x0: float, y0: float, cell: float, xs: FloatArray,
+                  ys: FloatArray) -> float:  # fmt: skip
+    """The integral of a per-cell cost along a polyline (|field| x mult x metres; mult
+    empty: 1), sampled every half cell; cells outside the grid count as 1 (a blocked cell
+    counts its magnitude)."""
+    scaled = mult.shape[0] > 0
     total = 0.0
     for s in range(xs.shape[0] - 1):
         ax, ay, bx, by = xs[s], ys[s], xs[s + 1], ys[s + 1]
@@ -220,6 +264,8 @@ def path_integral(field: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y
             v = 1.0
             if 0 <= ix < nx and 0 <= iy < ny:
                 v = abs(field[iy * nx + ix])
+                if scaled:
+                    v *= mult[iy * nx + ix]
             total += v * piece
     return total
 
