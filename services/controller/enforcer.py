@@ -19,11 +19,11 @@ stricter or does more:
   threaded: AvoidWalls keeps the radius plus 0.1 m clear on both sides, so a door of
   0.8-1.0 m lets the robot through only when it drives in aimed at the centre within a
   centimetre or two. From the line-up point the Enforcer finds the centre between the
-  jambs in the current scan and turns until the heading line passes within
-  `thread_offset` of it. With turns of 0.25 rad and more, headings finer than the table
-  come from whole turns: 3 x 2.0 + 0.25 rad is 2 pi - 0.033 rad, so four turns the same
-  way shift the heading by 0.033 rad; the shortest such sequence is planned and carried
-  out turn by turn.
+  jambs in the current scan and turns until the heading line passes within half the room
+  AvoidWalls leaves on each side (at least `thread_offset`, at most 2.5 times it). With
+  turns of 0.25 rad and more, headings finer than the table come from whole turns:
+  3 x 2.0 + 0.25 rad is 2 pi - 0.033 rad, so four turns the same way shift the heading
+  by 0.033 rad; the shortest such sequence is planned and carried out turn by turn.
 """
 
 from __future__ import annotations
@@ -55,6 +55,8 @@ class Door:
     centre: tuple[float, float]
     axis: tuple[float, float]
     lining_up: bool
+    #: Wall to wall across the door (m), as the grid measured it.
+    width: float = 0.8
 
 
 def turn_sequences(table: ActionTable, max_turns: int = MAX_TURNS) -> dict[float, list[str]]:
@@ -215,7 +217,10 @@ class Enforcer:
         cx, cy = centre_between_jambs(scan, door)
         distance = math.hypot(cx - scan.x, cy - scan.y)
         error = wrap(math.atan2(cy - scan.y, cx - scan.x) - scan.theta)
-        tolerance = math.atan2(p.thread_offset, max(distance, 1e-6))
+        # Half of the room AvoidWalls leaves on each side: (width / 2 - its half-width) / 2.
+        room = (door.width / 2 - self.geometry.profile.corridor_half_width) / 2
+        offset = min(max(room, p.thread_offset), 2.5 * p.thread_offset)
+        tolerance = math.atan2(offset, max(distance, 1e-6))
         if abs(error) <= tolerance:
             along = (cx - scan.x) * door.axis[0] + (cy - scan.y) * door.axis[1]
             reach = along + p.thread_through

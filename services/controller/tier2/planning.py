@@ -273,7 +273,8 @@ class TierTwo:
             return None
         c, axis = self.route.centres[self.current], self.route.axes[self.current]
         return Door((float(c[0]), float(c[1])), (float(axis[0]), float(axis[1])),
-                    lining_up=role == LINEUP)  # fmt: skip
+                    lining_up=role == LINEUP,
+                    width=float(self.route.widths[self.current]))  # fmt: skip
 
     def _strike(self, here: tuple[float, float]) -> None:
         """Remember where the plan could not be followed: the current waypoint when it is

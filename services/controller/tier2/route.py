@@ -49,13 +49,15 @@ class Route:
     """start, the waypoints, goal (as rows of `points`), each waypoint's landmark, and its
     role in threading a tight doorway: "lineup" (on the door's axis before it), "door"
     (its centre), "exit" (on the axis after it), or ""; `axes` holds, for those three,
-    the door's axis (unit, along the route) and `centres` the door's centre."""
+    the door's axis (unit, along the route), `centres` its centre, `widths` its width."""
 
     points: FloatArray
     landmarks: tuple[str, ...]
     roles: tuple[str, ...] = ()
     axes: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     centres: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: Per waypoint, the door's width (inf where there is no door to thread).
+    widths: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self) -> None:
         n = len(self.points) - 2
@@ -65,6 +67,8 @@ class Route:
             object.__setattr__(self, "axes", np.zeros((max(n, 0), 2)))
         if len(self.centres) != max(n, 0):
             object.__setattr__(self, "centres", np.full((max(n, 0), 2), np.nan))
+        if len(self.widths) != max(n, 0):
+            object.__setattr__(self, "widths", np.full(max(n, 0), np.inf))
 
     @property
     def waypoints(self) -> FloatArray:
@@ -112,16 +116,35 @@ def passage_width(grid: OccupancyGrid, x: float, y: float, heading: float,
     return float(ray_to_wall(*args, px, py, limit) + ray_to_wall(*args, -px, -py, limit))
 
 
-def is_doorway(grid: OccupancyGrid, x: float, y: float, heading: float,
-               params: RouteParams) -> bool:  # fmt: skip
-    width = passage_width(grid, x, y, heading, params.door_width)
+def narrowest(grid: OccupancyGrid, x: float, y: float,
+              limit: float) -> tuple[float, float]:  # fmt: skip
+    """(width, direction) of the narrowest wall-to-wall line through (x, y) over 36
+    directions; width inf when every such line is open on a side within `limit`. Widths
+    are measured in half-cell steps, so several directions tie: their mean is taken."""
+    phis = np.pi * np.arange(36) / 36
+    widths = np.array([passage_width(grid, x, y, float(p) + math.pi / 2, limit) for p in phis])
+    least = float(widths.min())
+    if not math.isfinite(least):
+        return least, 0.0
+    tied = phis[widths <= least + 1e-9]
+    # the mean of directions that are equal modulo pi: average the doubled angles
+    mean = 0.5 * math.atan2(float(np.sin(2 * tied).sum()), float(np.cos(2 * tied).sum()))
+    return least, mean % math.pi
+
+
+def is_doorway(grid: OccupancyGrid, x: float, y: float, params: RouteParams) -> bool:
+    """A short constriction between walls: the narrowest line through the point is at
+    most `door_width` wall to wall, and `door_flank` before and after along the passage
+    (perpendicular to that line) the same line is wider by `door_widening`, or open."""
+    width, phi = narrowest(grid, x, y, params.door_width)
     if width > params.door_width:
         return False
     wider = width + params.door_widening
+    across = phi + math.pi / 2  # passage_width measures across its heading
     for side in (1.0, -1.0):
-        fx = x + side * params.door_flank * math.cos(heading)
-        fy = y + side * params.door_flank * math.sin(heading)
-        if passage_width(grid, fx, fy, heading, wider) < wider:
+        fx = x + side * params.door_flank * math.cos(across)
+        fy = y + side * params.door_flank * math.sin(across)
+        if passage_width(grid, fx, fy, across, wider) < wider:
             return False
     return True
 
@@ -158,36 +181,47 @@ def is_corner(grid: OccupancyGrid, before: FloatArray, here: FloatArray, after: 
 
 
 def _doorways_on(grid: OccupancyGrid, a: FloatArray, b: FloatArray,
-                 params: RouteParams) -> list[FloatArray]:  # fmt: skip
-    """Doorway points on segment a-b: local minima of clearance that pass `is_doorway`."""
+                 params: RouteParams) -> list[tuple[float, FloatArray]]:  # fmt: skip
+    """Doorway points on segment a-b, as (distance from a, point): the local minima of
+    clearance along it that pass `is_doorway`, one per doorway."""
     length = float(np.hypot(*(b - a)))
-    if length < 2 * SAME_POINT:
+    if length < 2 * grid.cell:
         return []
     heading = math.atan2(b[1] - a[1], b[0] - a[0])
-    t = np.arange(SAME_POINT, length - SAME_POINT, grid.cell)
-    if len(t) < 3:
-        return []
+    t = np.arange(0.0, length + 1e-9, grid.cell / 2)
     xs, ys = a[0] + t * math.cos(heading), a[1] + t * math.sin(heading)
     ix = np.clip(((xs - grid.x0) / grid.cell).astype(np.int64), 0, grid.nx - 1)
     iy = np.clip(((ys - grid.y0) / grid.cell).astype(np.int64), 0, grid.ny - 1)
     clear = grid.dist[iy * grid.nx + ix]
     half = params.door_width / 2
-    out: list[FloatArray] = []
-    k = 1
-    while k < len(t) - 1:
-        if clear[k] <= half and clear[k] <= clear[k - 1] and clear[k] <= clear[k + 1]:
-            # the middle of a flat-bottomed minimum
-            end = k
+    out: list[tuple[float, FloatArray]] = []
+    k = 0
+    while k < len(t):
+        lower = clear[k - 1] if k > 0 else np.inf
+        if clear[k] <= half and clear[k] <= lower:
+            end = k  # the middle of a flat-bottomed minimum
             while end + 1 < len(t) and clear[end + 1] == clear[k]:
                 end += 1
+            upper = clear[end + 1] if end + 1 < len(t) else np.inf
             mid = (k + end) // 2
-            if is_doorway(grid, float(xs[mid]), float(ys[mid]), heading, params):
-                out.append(np.array([xs[mid], ys[mid]]))
+            if clear[k] <= upper:
+                # Crossing obliquely, the route is nearest a jamb before the door's plane:
+                # the doorway is the point near the minimum where the passage is narrowest.
+                best: tuple[float, int] | None = None
+                for j in range(max(mid - 10, 0), min(mid + 11, len(t))):
+                    width, _ = narrowest(grid, float(xs[j]), float(ys[j]), params.door_width)
+                    if width <= params.door_width and (best is None or width < best[0]):
+                        best = (width, j)
+                if best is not None:
+                    j = best[1]
+                    if is_doorway(grid, float(xs[j]), float(ys[j]), params) and (
+                        not out or t[j] - out[-1][0] > 2 * SAME_POINT
+                    ):
+                        out.append((float(t[j]), np.array([xs[j], ys[j]])))
             k = end + 1
         else:
             k += 1
-    return [p for i, p in enumerate(out)
-            if i == 0 or float(np.hypot(*(p - out[i - 1]))) > 2 * SAME_POINT]  # fmt: skip
+    return out
 
 
 def _kept(grid: OccupancyGrid, cells: IntArray, wanted: float) -> IntArray:
@@ -227,33 +261,58 @@ def build_route(grid: OccupancyGrid, cells: IntArray, start: tuple[float, float]
 
 def route_through(grid: OccupancyGrid, points: FloatArray, lethal: float,
                   params: RouteParams) -> Route:  # fmt: skip
-    """A route along given points (start ... goal): doorway points added, landmarks set,
-    and tight doorways given a line-up point before and an exit point after."""
+    """A route along given points (start ... goal): a waypoint in every doorway it passes
+    (a turn point nearer a doorway than SAME_POINT gives way to it when the legs around
+    stay clear), landmarks set, and tight doorways threaded."""
     out: list[FloatArray] = [points[0]]
-    last = len(points) - 1
-    for i in range(last):
+    doors: list[bool] = [False]
+    for i in range(len(points) - 1):
         a, b = points[i], points[i + 1]
-        for door in _doorways_on(grid, a, b, params):
-            if float(np.hypot(*(door - out[-1]))) > SAME_POINT:
+        for _, door in _doorways_on(grid, a, b, params):
+            if float(np.hypot(*(door - out[-1]))) > 1e-6:
                 out.append(door)
-        if i + 1 == last:
-            if len(out) > 1 and float(np.hypot(*(b - out[-1]))) <= SAME_POINT:
-                out.pop()  # a waypoint on top of the goal
-            out.append(b)
-        elif float(np.hypot(*(b - out[-1]))) > SAME_POINT:
-            out.append(b)
-    route = np.array(out, dtype=np.float64).reshape(-1, 2)
+                doors.append(True)
+        out.append(b)
+        doors.append(False)
+    keep = _thin(grid, out, doors, lethal)
+    route = np.array([out[k] for k in keep], dtype=np.float64).reshape(-1, 2)
+    is_door = [doors[k] for k in keep]
     marks = []
     for i in range(1, len(route) - 1):
         before, here, after = route[i - 1], route[i], route[i + 1]
-        heading = math.atan2(after[1] - before[1], after[0] - before[0])
-        if is_doorway(grid, float(here[0]), float(here[1]), heading, params):
+        if is_door[i] or is_doorway(grid, float(here[0]), float(here[1]), params):
             marks.append(DOORWAY)
         elif is_corner(grid, before, here, after, params):
             marks.append(CORNER)
         else:
             marks.append("")
     return _thread_doors(grid, route, marks, lethal, params)
+
+
+def _thin(grid: OccupancyGrid, points: list[FloatArray], doors: list[bool],
+          lethal: float) -> list[int]:  # fmt: skip
+    """Indices of the points to keep: the ends and doorways always; another point within
+    SAME_POINT of its predecessor or successor is dropped when the leg that replaces it
+    keeps the clearance of the two it replaces."""
+    keep = list(range(len(points)))
+    changed = True
+    while changed:
+        changed = False
+        for pos in range(1, len(keep) - 1):
+            i, before, after = keep[pos], keep[pos - 1], keep[pos + 1]
+            if doors[i]:
+                continue
+            near = min(float(np.hypot(*(points[i] - points[before]))),
+                       float(np.hypot(*(points[i] - points[after]))))  # fmt: skip
+            if near > SAME_POINT:
+                continue
+            floor = min(_clearance(grid, points[before], points[i]),
+                        _clearance(grid, points[i], points[after]), lethal)  # fmt: skip
+            if _clearance(grid, points[before], points[after]) >= floor - 1e-6:
+                del keep[pos]
+                changed = True
+                break
+    return keep
 
 
 @numba.njit(cache=True, nogil=True)
@@ -272,41 +331,40 @@ def _bilinear(dist: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: fl
 
 @numba.njit(cache=True, nogil=True)
 def _ridge(dist: npt.NDArray[np.float32], nx: int, ny: int, x0: float, y0: float, cell: float,
-           cx: float, cy: float, heading: float) -> tuple[float, float, float, float]:  # fmt: skip
-    """The straight line through the door that keeps farthest from the walls: over
-    directions within 35 deg of the route and offsets across it, the line (through
-    (cx, cy) shifted) whose least clearance over +-0.5 m is largest. (x, y, angle, that
-    clearance); ties prefer the route's direction and the planned centre."""
-    best = (-1.0, 0.0, 0.0, 0.0)
-    for a in range(-35, 36):
-        psi = heading + a * math.pi / 180.0
-        ux, uy = math.cos(psi), math.sin(psi)
-        for o in range(-20, 21):
-            px = cx - uy * o * 0.01
-            py = cy + ux * o * 0.01
-            least = np.inf
-            for k in range(-10, 11):
-                v = _bilinear(dist, nx, ny, x0, y0, cell, px + ux * k * 0.05, py + uy * k * 0.05)
-                if v < least:
-                    least = v
-            score = least - 1e-4 * (abs(a) + abs(o))
-            if score > best[0]:
-                best = (score, px, py, psi)
-    return best[1], best[2], best[3], best[0]
+           cx: float, cy: float, psi: float) -> tuple[float, float, float]:  # fmt: skip
+    """The line along `psi` through the door that keeps farthest from the walls: over
+    offsets across it (1 cm steps, up to 0.2 m), the one whose least clearance over
+    +-0.5 m is largest. (x, y, that clearance); ties prefer the planned centre."""
+    ux, uy = math.cos(psi), math.sin(psi)
+    best = (-1.0, cx, cy)
+    for o in range(-20, 21):
+        px = cx - uy * o * 0.01
+        py = cy + ux * o * 0.01
+        least = np.inf
+        for k in range(-10, 11):
+            v = _bilinear(dist, nx, ny, x0, y0, cell, px + ux * k * 0.05, py + uy * k * 0.05)
+            if v < least:
+                least = v
+        score = least - 1e-4 * abs(o)
+        if score > best[0]:
+            best = (score, px, py)
+    return best[1], best[2], best[0]
 
 
 def door_axis(grid: OccupancyGrid, centre: FloatArray, along: FloatArray,
               limit: float) -> tuple[FloatArray, FloatArray, float]:  # fmt: skip
     """(centre between the jambs, axis through the door oriented like `along`, width):
-    the axis is the ridge of the distance field through the door, the line that keeps
-    farthest from both jambs; the width is measured across it on the grid."""
-    heading = math.atan2(float(along[1]), float(along[0]))
-    x, y, psi, _ = _ridge(grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell,
-                          float(centre[0]), float(centre[1]), heading)  # fmt: skip
+    the axis is perpendicular to the narrowest wall-to-wall line through the door, and
+    the centre the point across it that keeps farthest from both jambs."""
+    width, phi = narrowest(grid, float(centre[0]), float(centre[1]), limit)
+    psi = phi + math.pi / 2
     n = np.array([math.cos(psi), math.sin(psi)])
-    mid = np.array([x, y])
-    width = passage_width(grid, x, y, psi, limit)
-    return mid, n, width
+    if float(n @ along) < 0:
+        n = -n
+        psi += math.pi
+    x, y, _ = _ridge(grid.dist, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell,
+                     float(centre[0]), float(centre[1]), psi)  # fmt: skip
+    return np.array([x, y]), n, width
 
 
 def _thread_doors(grid: OccupancyGrid, route: FloatArray, marks: list[str], lethal: float,
@@ -319,14 +377,17 @@ def _thread_doors(grid: OccupancyGrid, route: FloatArray, marks: list[str], leth
     roles: list[str] = []
     axes: list[FloatArray] = []
     centres: list[FloatArray] = []
+    widths: list[float] = []
     none = np.array([np.nan, np.nan])
 
-    def add(p: FloatArray, mark: str, role: str, axis: FloatArray, c: FloatArray) -> None:
+    def add(p: FloatArray, mark: str, role: str, axis: FloatArray, c: FloatArray,
+            width: float = math.inf) -> None:  # fmt: skip
         points.append(p)
         landmarks.append(mark)
         roles.append(role)
         axes.append(axis)
         centres.append(c)
+        widths.append(width)
 
     for i in range(1, len(route) - 1):
         here, mark = route[i], marks[i - 1]
@@ -341,15 +402,16 @@ def _thread_doors(grid: OccupancyGrid, route: FloatArray, marks: list[str], leth
                 entry = _on_axis(grid, points[-1], c, -n, floor, lethal, params.lineup, low)
                 leave = _on_axis(grid, route[i + 1], c, n, floor, lethal, params.exit, low)
                 if entry is not None and leave is not None:
-                    add(entry, "", LINEUP, n, c)
-                    add(c, DOORWAY, DOOR, n, c)
-                    add(leave, "", EXIT, n, c)
+                    add(entry, "", LINEUP, n, c, width)
+                    add(c, DOORWAY, DOOR, n, c, width)
+                    add(leave, "", EXIT, n, c, width)
                     threaded = True
         if not threaded:
             add(here, mark, "", np.zeros(2), none)
     points.append(route[-1])
     return Route(np.array(points).reshape(-1, 2), tuple(landmarks), tuple(roles),
-                 np.array(axes).reshape(-1, 2), np.array(centres).reshape(-1, 2))  # fmt: skip
+                 np.array(axes).reshape(-1, 2), np.array(centres).reshape(-1, 2),
+                 np.array(widths, dtype=np.float64))  # fmt: skip
 
 
 def _clearance(grid: OccupancyGrid, a: FloatArray, b: FloatArray, skip: float = 0.0) -> float:

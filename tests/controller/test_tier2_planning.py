@@ -1,0 +1,161 @@
+"""Tier 2 at every decision: planning, the Plan record, following and advancing along the
+waypoints, and replanning when a wall appears, without progress, and on a budget."""
+
+from __future__ import annotations
+
+import math
+
+import msgspec
+import numpy as np
+import pytest
+
+from services.controller.profile import load_controller_profile, tuned
+from services.controller.tier2.planning import TierTwo
+from tests.controller.scenes import box, scan_in
+
+PLAN = load_controller_profile("plan")
+assert PLAN.tier2 is not None
+
+
+def tier_two(**replan: object) -> TierTwo:
+    profile = PLAN
+    if replan:
+        assert profile.tier2 is not None
+        params = msgspec.structs.replace(
+            profile.tier2, replan=msgspec.structs.replace(profile.tier2.replan, **replan)
+        )
+        profile = tuned(profile, tier2=params)
+    return TierTwo(profile, np.random.default_rng(0))
+
+
+def look_around(t2: TierTwo, walls: np.ndarray, x: float, y: float) -> None:
+    """Let the grid see all round (the laser covers 220 degrees): unseen walls are free
+    space to the planner, which would otherwise plan round the back of the building."""
+    for theta in (2.0, 4.0):
+        t2.observe(scan_in(walls, x, y, theta))
+
+
+def l_corridor() -> np.ndarray:
+    return np.array([[0, 0, 10, 0], [10, 0, 10, 10], [8, 2, 8, 10], [0, 2, 8, 2],
+                     [0, 0, 0, 2], [8, 10, 10, 10]], float)  # fmt: skip
+
+
+def test_a_plan_is_made_for_a_new_target_and_recorded() -> None:
+    t2 = tier_two()
+    walls = l_corridor()
+    target = (9.0, 9.0)
+    look_around(t2, walls, 1.0, 1.0)
+    g = t2.guide(scan_in(walls, 1.0, 1.0, 0.0), target)
+    plan = g.plan
+    assert plan is not None and plan.replanned and plan.reason == "new_target"
+    assert plan.id == 1 and plan.planner == "distance"
+    assert len(plan.waypoints) == 1 and plan.waypoints[0].landmark == "corner"
+    assert plan.current == 0 and g.waypoint == (plan.waypoints[0].x, plan.waypoints[0].y)
+    assert g.goal == g.waypoint  # tier 3 pursues the waypoint, not the target
+    assert plan.length == pytest.approx(
+        math.dist((1, 1), g.waypoint) + math.dist(g.waypoint, target), rel=1e-6
+    )
+    assert plan.planning_ms > 0 and set(plan.costs) == {"distance"}
+    assert plan.scores == {"distance": 0.0}
+    assert plan.alternative is None  # one candidate: nothing to contrast
+    assert len(plan.candidates) == 1 and plan.candidates[0].planners == ["distance"]
+    # the next decision follows the same plan, without planning
+    follow = t2.guide(scan_in(walls, 1.2, 1.0, 0.0), target).plan
+    assert follow is not None and follow.id == 1 and not follow.replanned
+    assert follow.reason == "" and follow.planning_ms == 0 and follow.candidates == []
+    assert follow.length < plan.length
+
+
+def test_waypoints_advance_when_reached_and_when_a_later_one_is_seen() -> None:
+    t2 = tier_two()
+    walls = l_corridor()
+    target = (9.0, 9.0)
+    look_around(t2, walls, 1.0, 1.0)
+    g = t2.guide(scan_in(walls, 1.0, 1.0, 0.0), target)
+    assert g.plan is not None
+    corner = (g.plan.waypoints[0].x, g.plan.waypoints[0].y)
+    # still in the east-west leg, the target out of sight: the corner stays current
+    g = t2.guide(scan_in(walls, 5.0, 1.0, 0.0), target)
+    assert g.plan is not None and g.plan.current == 0
+    # within the reach radius of the corner: on to the target
+    near = (corner[0] - 0.3, corner[1])
+    g = t2.guide(scan_in(walls, near[0], near[1], math.pi / 2), target)
+    assert g.plan is not None and g.plan.current == 1 and g.goal == target
+
+
+def test_a_later_waypoint_in_sight_and_in_reach_is_jumped_to() -> None:
+    """A zig-zag route drawn by hand across an empty room: standing at its start with the
+    third point in plain view and a clear line to it, the follower skips the first two."""
+    from services.controller.tier2.route import route_through
+
+    t2 = tier_two()
+    walls = box(20, 20)
+    target = (18.0, 10.0)
+    t2.guide(scan_in(walls, 2.0, 10.0, 0.0), target)
+    assert t2.grid is not None
+    t2.route = route_through(t2.grid, np.array([[2, 10], [6, 12], [10, 8], [14, 10], target],
+                                               float), t2.lethal, PLAN.tier2.route)  # type: ignore[union-attr]  # fmt: skip
+    t2.current = 0
+    t2._advance(scan_in(walls, 2.0, 10.0, 0.0))
+    assert t2.current == len(t2.route.waypoints)  # straight to the goal: all were skipped
+
+
+def test_a_wall_across_the_route_replans() -> None:
+    """Planned across an open room; then a wall is seen across the way, with a gap at its
+    north end: the next decision replans ("blocked") and the route goes through the gap."""
+    t2 = tier_two()
+    open_room = box(20, 10)
+    target = (18.0, 5.0)
+    g = t2.guide(scan_in(open_room, 3.0, 5.0, 0.0), target)
+    assert g.plan is not None and len(g.plan.waypoints) == 0  # straight at it
+    walled = np.vstack([open_room, [[10, 0, 10, 8.5]]])
+    g = t2.guide(scan_in(walled, 3.0, 5.0, 0.0), target)
+    assert g.plan is not None and g.plan.replanned and g.plan.reason == "blocked"
+    assert g.plan.id == 2
+    ys = [w.y for w in g.plan.waypoints]
+    assert ys and max(ys) > 8.5  # through the gap at the north end
+
+
+def test_no_progress_replans_and_strikes_the_place() -> None:
+    t2 = tier_two(progress_window=5)
+    walls = l_corridor()
+    target = (9.0, 9.0)
+    look_around(t2, walls, 1.0, 1.0)
+    scan = scan_in(walls, 1.0, 1.0, 0.0)
+    reasons = [(p.reason if (p := t2.guide(scan, target).plan) else None) for _ in range(8)]
+    assert reasons[0] == "new_target" and "no_progress" in reasons
+    assert reasons.index("no_progress") == 6  # five decisions without the route shrinking
+    assert len(t2.strikes) == 1
+
+
+def test_budget_replans_after_every_decisions() -> None:
+    t2 = tier_two(every=3, progress_window=100)
+    walls = l_corridor()
+    target = (9.0, 9.0)
+    look_around(t2, walls, 1.0, 1.0)
+    reasons = []
+    for k in range(8):
+        g = t2.guide(scan_in(walls, 1.0 + 0.5 * k, 1.0, 0.0), target)
+        assert g.plan is not None
+        reasons.append(g.plan.reason)
+    assert reasons == ["new_target", "", "", "", "budget", "", "", ""]
+
+
+def test_a_new_target_replans_and_ids_count_plans() -> None:
+    t2 = tier_two()
+    walls = l_corridor()
+    scan = scan_in(walls, 1.0, 1.0, 0.0)
+    assert t2.guide(scan, (9.0, 9.0)).plan.id == 1  # type: ignore[union-attr]
+    t2.new_target()
+    plan = t2.guide(scan, (6.0, 1.0)).plan
+    assert plan is not None and plan.id == 2 and plan.reason == "new_target"
+
+
+def test_an_unreachable_target_gives_no_plan_and_is_retried() -> None:
+    t2 = tier_two(every=2)
+    sealed = np.vstack([box(20, 10), [[12, 0, 12, 10]]])  # the target's half is walled off
+    look_around(t2, sealed, 3.0, 5.0)
+    scan = scan_in(sealed, 3.0, 5.0, 0.0)
+    g = t2.guide(scan, (16.0, 5.0))
+    assert g.plan is None and g.waypoint is None and g.goal == (16.0, 5.0)
+    assert t2.guide(scan, (16.0, 5.0)).plan is None
