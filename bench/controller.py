@@ -3,12 +3,17 @@
 All eleven Advisors on realistic scans: poses along a real run on hunter-10 (so the
 Explorer's memory grows as in a run), with a spatial model first learned from the first
 40 targets of paper230 (so that its cost is measured at size). Goal: median <= 2 ms.
-Prints median and p99 and writes JSON. Run: `.venv/bin/python bench/controller.py`.
+With a profile that has a tier 2 (`--profile plan`) the robot tours paper230 (the next
+target once it is reached, as a mission does), and the decisions that planned are
+timed apart from those that only followed: goals, planning median <= 50 ms, the cycle
+without planning median <= 2 ms. Prints median and p99 and writes JSON.
+Run: `.venv/bin/python bench/controller.py [--profile plan]`.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import sys
@@ -25,7 +30,8 @@ from services.sim.simulator import Simulator
 from services.sim.world import load_world
 from services.spatial_model.keeper import ModelKeeper
 
-HUNTER = Path(__file__).resolve().parents[1].parent / "shared" / "worlds" / "hunter-10.json"
+REPO = Path(__file__).resolve().parents[1]
+HUNTER = Path(os.environ.get("WHYNAV_SHARED", REPO.parent / "shared")) / "worlds" / "hunter-10.json"
 
 
 def main() -> int:
@@ -53,18 +59,37 @@ def main() -> int:
               f"{sum(len(r.doors) for r in m.regions)} doors, {len(m.trails)} trails")  # fmt: skip
     sim = Simulator(world)
     cycle = DecisionCycle(profile, seed=1)
-    target = world.targets("paper230")[0] if "paper230" in world.target_sets else (0.0, 0.0)
+    tour = world.targets("paper230") if "paper230" in world.target_sets else [(0.0, 0.0)]
+    planning = profile.tier2 is not None
+    leg = 0
+    target = tour[leg]
     samples: dict[str, list[float]] = {"cycle": [], "victory": [], "tier3_move": [],
                                        "tier3_turn": []}  # fmt: skip
+    if planning:
+        samples |= {"cycle_without_planning": [], "enforcer": [], "planning": [],
+                    "grid_update": []}  # fmt: skip
     state = sim.state
     for _ in range(args.decisions):
         scan = Scan.from_state(state)
+        if planning and math.dist((scan.x, scan.y), target) < profile.target_radius:
+            leg = (leg + 1) % len(tour)
+            target = tour[leg]
+            cycle.new_target()
         start = time.perf_counter_ns()
         decision = cycle.decide(scan, target, keeper.index)
         elapsed = (time.perf_counter_ns() - start) / 1e6
         samples["cycle"].append(elapsed)
-        kind = "victory" if decision.tier == "victory" else f"tier3_{decision.mode}"
+        if decision.tier == "enforcer":
+            kind = "enforcer"
+        else:
+            kind = "victory" if decision.tier == "victory" else f"tier3_{decision.mode}"
         samples[kind].append(elapsed)
+        if planning:
+            if "planning_ms" in decision.timings:
+                samples["planning"].append(decision.timings["planning_ms"])
+            else:
+                samples["cycle_without_planning"].append(elapsed)
+            samples["grid_update"].append(decision.timings.get("grid_ms", 0.0))
         state = sim.act(parse_action(decision.action)).state
     results: dict[str, object] = {
         "benchmark": "controller", "world": world.name, "profile": profile.name,
@@ -79,9 +104,14 @@ def main() -> int:
             continue
         figures = latency(values)
         results[name] = figures
-        print(f"{name:11s} median {figures['median_ms']:.3f} ms  p99 {figures['p99_ms']:.3f} ms  "
-              f"({len(values)} decisions)")  # fmt: skip
-    print("goal: one decision cycle median <= 2 ms")
+        print(f"{name:22s} median {figures['median_ms']:.3f} ms  p99 {figures['p99_ms']:.3f} ms"
+              f"  ({len(values)} decisions)")  # fmt: skip
+    print(
+        "goal: one decision cycle median <= 2 ms"
+        + (" (without planning); planning median <= 50 ms" if planning else "")
+    )
+    if planning:
+        results["targets_reached"] = leg
     write_results(args.out, results)
     return 0
 

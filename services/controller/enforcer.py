@@ -36,7 +36,7 @@ import numpy as np
 
 from common.actions import ActionTable
 from services.controller.perception import Scan, wrap
-from services.controller.tier1 import Geometry, not_opposite
+from services.controller.tier1 import Geometry, not_opposite, sweep_in_view
 from services.controller.tier2.params import FollowParams
 
 ENFORCER = "enforcer"
@@ -146,7 +146,8 @@ class Enforcer:
         elif not (clear(here, point) and seen(here, point)):
             return None
         if abs(phi) > p.turn_tolerance:
-            if in_view and self.geometry.kmax(scan, centre=phi) < 1:
+            sweep = float(self.geometry.sweep[-1])
+            if sweep_in_view(scan, phi, sweep) and self.geometry.kmax(scan, centre=phi) < 1:
                 return None
             side = "left" if phi > 0 else "right"
             j = min(range(len(table.turn)), key=lambda i: (abs(table.turn[i] - abs(phi)), i))

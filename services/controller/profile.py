@@ -31,6 +31,12 @@ class VictoryParams:
     corridor_check: bool
     undershoot: bool
     turn_first_when_blocked: bool
+    #: Also abstain unless the corridor allows a move along the heading Victory's turns
+    #: will actually reach (the target's bearing within the smallest turn): seen through a
+    #: tight doorway, the bearing itself may be drivable while every reachable heading is
+    #: not, and Victory would turn toward it for ever (the `plan` profile sets it, so that
+    #: the Enforcer can thread the door instead).
+    reachable_heading_check: bool = False
 
 
 @dataclass(frozen=True)

@@ -54,6 +54,12 @@ def victory(scan: Scan, target: tuple[float, float], geometry: Geometry, kmax: i
     if v.corridor_check and geometry.kmax(scan, centre=phi) < 1:
         return None  # seen through a gap that AVOIDWALLS would not let us drive through
     rot, move = profile.rotate, profile.move
+    if v.reachable_heading_check:
+        heading = phi - _residual(phi, rot)
+        if not sweep_in_view(scan, heading, float(geometry.sweep[-1])):
+            return None  # the corridor there lies partly outside the laser: unknowable
+        if geometry.kmax(scan, centre=heading) < 1:
+            return None  # the headings its turns reach miss the gap
     j = next((i for i in range(1, len(rot)) if rot[i] >= abs(phi)), len(rot))
     side = "left" if phi >= 0 else "right"
     if j > 1:
@@ -73,6 +79,25 @@ def victory(scan: Scan, target: tuple[float, float], geometry: Geometry, kmax: i
     if k < 1:
         return None
     return f"forward:{k}"
+
+
+def sweep_in_view(scan: Scan, centre: float, sweep: float) -> bool:
+    """Whether the corridor sweep around a relative bearing lies within the laser's field
+    (beyond it, kmax reads the edge beam again and again: semaforr.md §9.6)."""
+    top = scan.angle_min + (scan.n - 1) * scan.angle_increment
+    return scan.angle_min <= centre - sweep and centre + sweep <= top
+
+
+def _residual(phi: float, rot: tuple[float, ...]) -> float:
+    """What is left of a bearing after Victory's turns: each the largest listed turn below
+    it, until it is within the smallest turn ("facing")."""
+    left = phi
+    for _ in range(32):
+        j = next((i for i in range(1, len(rot)) if rot[i] >= abs(left)), len(rot))
+        if j <= 1:
+            break
+        left -= math.copysign(rot[j - 1], left)
+    return left
 
 
 def avoid_walls(kmax: int, mode_set: tuple[str, ...]) -> dict[str, str]:

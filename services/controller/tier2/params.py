@@ -119,6 +119,10 @@ class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: is not put to the vote: min-max normalisation erases magnitudes, so without a bound
     #: a route twice as long can win on a planner's small preference.
     max_detour: float = 1.25
+    #: The replanning reasons on which every planner proposes a route; on the others
+    #: ("blocked", "no_progress": the route is repaired while the robot is under way) only
+    #: the distance planner does, and every planner still scores its route.
+    full_vote_on: tuple[str, ...] = ("new_target", "budget")
 
     def __post_init__(self) -> None:
         if not self.planners or self.planners[0] != "distance":
@@ -130,6 +134,9 @@ class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
             raise ValueError("planners are listed twice")
         if self.max_detour < 1:
             raise ValueError(f"max_detour must be >= 1, got {self.max_detour}")
+        reasons = ("new_target", "blocked", "no_progress", "budget")
+        if any(r not in reasons for r in self.full_vote_on):
+            raise ValueError(f"full_vote_on: reasons are {', '.join(reasons)}")
 
 
 class RouteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

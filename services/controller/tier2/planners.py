@@ -215,12 +215,13 @@ def normalise_costs(values: FloatArray) -> FloatArray:
     return np.clip(10.0 * (values - low) / (high - low), 0.0, 10.0)
 
 
-def gather(request: Request) -> list[Candidate]:
-    """Every voting planner's proposal, identical routes merged, each scored by every
-    voting planner; routes far longer than the distance planner's are kept but excluded."""
+def gather(request: Request, proposers: tuple[str, ...] | None = None) -> list[Candidate]:
+    """Every proposer's route (default: every voting planner), identical routes merged,
+    each scored by every voting planner; routes far longer than the distance planner's
+    are kept but excluded from the vote."""
     candidates: list[Candidate] = []
     seen: dict[tuple[tuple[int, int], ...], Candidate] = {}
-    for name in request.params.vote.planners:
+    for name in proposers or request.params.vote.planners:
         route = propose(request, name)
         if route is None:
             continue

@@ -350,7 +350,8 @@ class TierTwo:
         fields = objective_fields(maps, self.params.vote.planners)
         request = Request(g, (scan.x, scan.y), goal, base, fields, self.lethal, self.params,
                           self.searcher, index)  # fmt: skip
-        candidates = gather(request)
+        full = reason in self.params.vote.full_vote_on
+        candidates = gather(request, None if full else ("distance",))
         chosen = vote(candidates, self.rng)
         if chosen < 0:
             self._failed = True

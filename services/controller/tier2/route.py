@@ -116,20 +116,37 @@ def passage_width(grid: OccupancyGrid, x: float, y: float, heading: float,
     return float(ray_to_wall(*args, px, py, limit) + ray_to_wall(*args, -px, -py, limit))
 
 
+@numba.njit(cache=True, nogil=True)
+def _narrowest(occ: npt.NDArray[np.bool_], nx: int, ny: int, x0: float, y0: float,
+               cell: float, x: float, y: float, limit: float) -> tuple[float, float]:  # fmt: skip
+    widths = np.empty(36)
+    for k in range(36):
+        phi = math.pi * k / 36
+        ux, uy = math.cos(phi), math.sin(phi)
+        widths[k] = ray_to_wall(occ, nx, ny, x0, y0, cell, x, y, ux, uy, limit) + ray_to_wall(
+            occ, nx, ny, x0, y0, cell, x, y, -ux, -uy, limit
+        )
+    least = widths.min()
+    if not np.isfinite(least):
+        return least, 0.0
+    sx = 0.0
+    sy = 0.0
+    for k in range(36):
+        if widths[k] <= least + 1e-9:
+            sx += math.cos(2 * math.pi * k / 36)
+            sy += math.sin(2 * math.pi * k / 36)
+    return least, (0.5 * math.atan2(sy, sx)) % math.pi
+
+
 def narrowest(grid: OccupancyGrid, x: float, y: float,
               limit: float) -> tuple[float, float]:  # fmt: skip
     """(width, direction) of the narrowest wall-to-wall line through (x, y) over 36
     directions; width inf when every such line is open on a side within `limit`. Widths
-    are measured in half-cell steps, so several directions tie: their mean is taken."""
-    phis = np.pi * np.arange(36) / 36
-    widths = np.array([passage_width(grid, x, y, float(p) + math.pi / 2, limit) for p in phis])
-    least = float(widths.min())
-    if not math.isfinite(least):
-        return least, 0.0
-    tied = phis[widths <= least + 1e-9]
-    # the mean of directions that are equal modulo pi: average the doubled angles
-    mean = 0.5 * math.atan2(float(np.sin(2 * tied).sum()), float(np.cos(2 * tied).sum()))
-    return least, mean % math.pi
+    are measured in half-cell steps, so several directions tie: their mean is taken (of
+    the doubled angles: directions are equal modulo pi)."""
+    width, phi = _narrowest(grid.occ, grid.nx, grid.ny, grid.x0, grid.y0, grid.cell, x, y,
+                            limit)  # fmt: skip
+    return float(width), float(phi)
 
 
 def is_doorway(grid: OccupancyGrid, x: float, y: float, params: RouteParams) -> bool:
@@ -208,7 +225,7 @@ def _doorways_on(grid: OccupancyGrid, a: FloatArray, b: FloatArray,
                 # Crossing obliquely, the route is nearest a jamb before the door's plane:
                 # the doorway is the point near the minimum where the passage is narrowest.
                 best: tuple[float, int] | None = None
-                for j in range(max(mid - 10, 0), min(mid + 11, len(t))):
+                for j in range(max(mid - 6, 0), min(mid + 7, len(t))):
                     width, _ = narrowest(grid, float(xs[j]), float(ys[j]), params.door_width)
                     if width <= params.door_width and (best is None or width < best[0]):
                         best = (width, j)
