@@ -70,9 +70,12 @@ def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: Wo
         "tiers": dict(o.tiers),
     }  # fmt: skip
     if args.ratios or o.planning_ms:
-        ratios = path_ratios(world, o, targets)
-        row["path_ratio_median"] = statistics.median(ratios) if ratios else None
-        row["path_ratio_p90"] = sorted(ratios)[int(0.9 * (len(ratios) - 1))] if ratios else None
+        for suffix, octile in (("", False), ("_octile", True)):
+            ratios = sorted(path_ratios(world, o, targets, octile=octile))
+            row[f"path_ratio{suffix}_median"] = statistics.median(ratios) if ratios else None
+            row[f"path_ratio{suffix}_p90"] = (
+                ratios[int(0.9 * (len(ratios) - 1))] if ratios else None
+            )
     if o.planning_ms:
         row["planning"] = latency(o.planning_ms)
         row["cycle_without_planning"] = latency(o.cycle_ms)
@@ -83,8 +86,10 @@ def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: Wo
 
 def _print_tier2(row: dict[str, object]) -> None:
     if row.get("path_ratio_median") is not None:
-        print(f"{'':16s} path / shortest: median {row['path_ratio_median']:.2f}, "
-              f"p90 {row['path_ratio_p90']:.2f}")  # fmt: skip
+        print(f"{'':16s} path / shortest (report's 4-connected PathGraph): median "
+              f"{row['path_ratio_median']:.2f}, p90 {row['path_ratio_p90']:.2f}; 8-connected: "
+              f"median {row['path_ratio_octile_median']:.2f}, "
+              f"p90 {row['path_ratio_octile_p90']:.2f}")  # fmt: skip
     planning, cycle = row.get("planning"), row.get("cycle_without_planning")
     if isinstance(planning, dict) and isinstance(cycle, dict):
         print(f"{'':16s} planning: median {planning['median_ms']:.1f} ms, p99 "

@@ -17,6 +17,7 @@ from common.validation import RecordError
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
+from services.controller.tier2.search import Searcher
 from services.sim.reachability import PathGraph, free_space
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import ROBOT_RADIUS, World
@@ -123,15 +124,22 @@ def _note(out: Outcome, record: DecisionRecord) -> None:
         out.cycle_ms.append(record.timings["decide_ms"])
 
 
-def path_ratios(world: World, out: Outcome, targets: list[tuple[float, float]]) -> list[float]:
+def path_ratios(world: World, out: Outcome, targets: list[tuple[float, float]],
+                octile: bool = False) -> list[float]:  # fmt: skip
     """Path length over the shortest path from the leg's start to its target, for every
     reached target more than 0.5 m away, measured as the experiment's report does
     (services/experiment/report.py: PathGraph over cells 0.2 m wide clear of the walls by
-    the robot's radius)."""
+    the robot's radius, 4-connected: it counts a diagonal as its two sides, up to 1.41
+    times too long). With `octile`, over cells 0.1 m wide, 8-connected: within 8 % of
+    the true shortest path, a stricter measure."""
     if not out.outcomes:
         return []
-    graph = PathGraph(free_space(world, ROBOT_RADIUS, 0.2))
-    shortest = graph.distances(out.starts, targets[: len(out.starts)]).diagonal()
+    ends = targets[: len(out.starts)]
+    if octile:
+        shortest = _octile_distances(world, out.starts, ends)
+    else:
+        graph = PathGraph(free_space(world, ROBOT_RADIUS, 0.2))
+        shortest = graph.distances(out.starts, ends).diagonal()
     ratios = []
     for kind, start, path, best in zip(out.outcomes, out.starts, out.paths, shortest,
                                        strict=True):  # fmt: skip
@@ -155,3 +163,18 @@ def _place_near(sim: Simulator, target: tuple[float, float]) -> SensorState:
             except RecordError:
                 continue
     return sim.state
+
+
+def _octile_distances(world: World, starts: list[tuple[float, float]],
+                      ends: list[tuple[float, float]]) -> np.ndarray:  # fmt: skip
+    space = free_space(world, ROBOT_RADIUS, 0.1)
+    cost = np.where(space.reachable.ravel(), 1.0, -1.0).astype(np.float32)
+    ny, nx = space.reachable.shape
+    graph = PathGraph(space)  # for the nearest reachable cell of a point
+    searcher = Searcher()
+    out = np.full(len(starts), np.inf)
+    for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        sa, sb = graph.cells[graph.node(*a)], graph.cells[graph.node(*b)]
+        _, length, _ = searcher.search(cost, nx, ny, int(sa), int(sb), space.resolution)
+        out[k] = length
+    return out

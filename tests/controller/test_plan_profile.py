@@ -4,7 +4,9 @@ carry no plan); the `plan` profile's records carry a valid Plan and Enforcer dec
 
 from __future__ import annotations
 
+import math
 import tomllib
+from dataclasses import replace
 from importlib import resources
 from typing import Any
 
@@ -17,9 +19,11 @@ from common.validation import validate_record
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, parse_controller_profile
+from services.controller.tier1 import Geometry, victory
 from services.controller.tier2.params import Tier2Error, Tier2Params
 from services.sim.simulator import Simulator
 from services.sim.world import default_world
+from tests.controller.scenes import box, scan_in
 
 
 def plan_data() -> dict[str, Any]:
@@ -35,10 +39,27 @@ def test_plan_profile_parses_into_typed_fields() -> None:
     assert plan.tier2.vote.planners[0] == "distance"
     assert isinstance(plan.tier2.follow.reach_radius, float)
     # tiers 1 and 3 are the paper's
-    for name in ("actions", "avoid_walls", "victory", "explorer_memory", "commonsense",
+    for name in ("actions", "avoid_walls", "explorer_memory", "commonsense",
                  "spatial", "decision_limit", "target_radius", "robot_radius",
                  "buffer_for_robot"):  # fmt: skip
         assert getattr(plan, name) == getattr(paper, name), name
+    # Victory is the paper's, with one more reason to abstain (its own test below)
+    assert replace(plan.victory, reachable_heading_check=False) == paper.victory
+    assert plan.victory.reachable_heading_check and not paper.victory.reachable_heading_check
+
+
+def test_victory_with_the_reachable_heading_check() -> None:
+    """A target 1.6 rad to the left, in plain view: the paper's Victory turns toward it;
+    with the check it abstains, since the corridor there lies partly outside the laser
+    (kmax would read the edge beam), and turns only once the corridor can be judged."""
+    paper = load_controller_profile("paper")
+    plan = load_controller_profile("plan")
+    scan = scan_in(box(20, 20), 10, 10, 0.0)
+    target = (10 + 5 * math.cos(1.6), 10 + 5 * math.sin(1.6))
+    assert victory(scan, target, Geometry.of(paper), Geometry.of(paper).kmax(scan)) == "left:3"
+    assert victory(scan, target, Geometry.of(plan), Geometry.of(plan).kmax(scan)) is None
+    ahead = (10 + 5 * math.cos(0.6), 10 + 5 * math.sin(0.6))
+    assert victory(scan, ahead, Geometry.of(plan), Geometry.of(plan).kmax(scan)) == "left:2"
 
 
 def test_every_tier2_key_of_the_profile_is_written_out() -> None:
