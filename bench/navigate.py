@@ -57,11 +57,11 @@ def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: Wo
          targets: list[tuple[float, float]], keeper: ModelKeeper) -> dict[str, object]:  # fmt: skip
     o = navigate(world, targets, profile, args.seed, args.limit, args.progress,
                  spatial=not args.no_spatial, keeper=keeper, per_leg=args.per_leg,
-                 run=f"pass-{run}", true_walls=args.true_walls)  # fmt: skip
+                 run=f"pass-{run}", true_walls=args.true_walls, tier2=args.tier2)  # fmt: skip
     decisions = sum(o.decisions)
     row: dict[str, object] = {
         "world": label, "profile": profile, "pass": run, "spatial": not args.no_spatial,
-        "per_leg": args.per_leg, "true_walls": args.true_walls,
+        "per_leg": args.per_leg, "true_walls": args.true_walls, "tier2": args.tier2,
         "seed": args.seed, "reached": o.reached, "targets": o.total, "decisions": decisions,
         "decisions_per_target": decisions / max(1, len(o.decisions)),
         "median_decisions_per_target": statistics.median(o.decisions or [0]),

@@ -17,6 +17,7 @@ from common.validation import RecordError
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
+from services.controller.tier2.params import with_overrides
 from services.controller.tier2.search import Searcher
 from services.sim.reachability import PathGraph, free_space
 from services.sim.simulator import SimConfig, Simulator
@@ -47,13 +48,19 @@ class Outcome:
 def navigate(world: World, targets: list[tuple[float, float]], profile_name: str, seed: int,
              limit: int | None = None, progress: bool = False, spatial: bool = True,
              keeper: ModelKeeper | None = None, per_leg: bool = False,
-             run: str = "", true_walls: bool = False) -> Outcome:  # fmt: skip
+             run: str = "", true_walls: bool = False,
+             tier2: list[str] | None = None) -> Outcome:  # fmt: skip
     """One run; with `spatial`, a ModelKeeper learns after every reached target (pass one
     in to carry a learned model from an earlier pass). With `per_leg`, a robot that gave
     up on a target is put next to it before the next one, so that one trap does not cost
     every later target too (semaforr.md §9). With `true_walls`, a tier 2 plans over the
-    world's true walls instead of its own scans (an upper bound, for comparison)."""
+    world's true walls instead of its own scans (an upper bound, for comparison).
+    `tier2`: overrides of the profile's [tier2] parameters ("grid.cell=0.15", ...)."""
     profile = load_controller_profile(profile_name)
+    if tier2:
+        if profile.tier2 is None:
+            raise ValueError(f"tier2: profile {profile_name!r} has no tier 2")
+        profile = tuned(profile, tier2=with_overrides(profile.tier2, tier2))
     if true_walls:
         if profile.tier2 is None:
             raise ValueError(f"true_walls: profile {profile_name!r} has no tier 2")

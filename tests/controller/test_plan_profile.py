@@ -20,7 +20,7 @@ from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, parse_controller_profile
 from services.controller.tier1 import Geometry, victory
-from services.controller.tier2.params import Tier2Error, Tier2Params
+from services.controller.tier2.params import Tier2Error, Tier2Params, with_overrides
 from services.sim.simulator import Simulator
 from services.sim.world import default_world
 from tests.controller.scenes import box, scan_in
@@ -133,3 +133,14 @@ def test_plan_records_carry_a_valid_plan() -> None:
         assert all(w.landmark in ("", "doorway", "corner") for w in r.plan.waypoints)
         back = msgspec.json.decode(msgspec.json.encode(r), type=DecisionRecord)
         assert back.plan == r.plan
+
+
+def test_overrides_for_measuring_are_checked_like_the_profile() -> None:
+    plan = load_controller_profile("plan")
+    assert plan.tier2 is not None
+    tuned = with_overrides(plan.tier2, ["grid.cell=0.15", "vote.planners=distance,trails"])
+    assert tuned.grid.cell == 0.15 and tuned.vote.planners == ("distance", "trails")
+    with pytest.raises(Tier2Error, match="naming a"):
+        with_overrides(plan.tier2, ["grid.size=1"])
+    with pytest.raises(Tier2Error, match="tier2.grid: cell must lie in"):
+        with_overrides(plan.tier2, ["grid.cell=5"])

@@ -160,6 +160,8 @@ class Trailer:
 
     def _first_seeing(self, index: ModelIndex, trail: int, target: tuple[float, float]) -> int:
         key = (index.revision, trail, *target)
+        if self._sees_target and next(iter(self._sees_target))[0] != index.revision:
+            self._sees_target.clear()  # a new model: the old answers are never asked again
         if key not in self._sees_target:
             markers = index.model.trails[trail].markers
             self._sees_target[key] = next(

@@ -267,3 +267,26 @@ def _dotted(message: str) -> str:
     if text.startswith(unknown):
         return f"{field}: unknown key {text[len(unknown) :].rstrip('`')!r}"
     return f"{field}: {text}"
+
+
+def with_overrides(params: Tier2Params, pairs: list[str]) -> Tier2Params:
+    """`table.key=value` pairs (e.g. `grid.cell=0.15`, `vote.planners=distance,trails`)
+    applied to the parameters, each checked as the profile's own values are."""
+    data = msgspec.to_builtins(params)
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        table, dot, key = name.partition(".")
+        if not sep or not dot or table not in data or key not in data[table]:
+            raise Tier2Error(f"{pair!r}: expected TABLE.KEY=VALUE naming a [tier2] parameter")
+        old = data[table][key]
+        if isinstance(old, (list, tuple)):
+            data[table][key] = [v for v in value.split(",") if v]
+        elif isinstance(old, bool):
+            data[table][key] = value.lower() in ("1", "true", "yes")
+        elif isinstance(old, int):
+            data[table][key] = int(value)
+        elif isinstance(old, float):
+            data[table][key] = float(value)
+        else:
+            data[table][key] = value
+    return parse_tier2(data)
