@@ -121,6 +121,8 @@ def main() -> int:
         action="store_true",
         help="path length against the shortest for profiles without a tier 2 too",
     )
+    parser.add_argument("--tier2", nargs="*", default=[], metavar="TABLE.KEY=VALUE",
+                        help="override [tier2] parameters, e.g. grid.cell=0.15")  # fmt: skip
     parser.add_argument("--out", default="bench/results/navigate.json")
     args = parser.parse_args()
     results = []
