@@ -97,7 +97,6 @@ class TierTwo:
         self._since = 0
         self._best = math.inf
         self._best_at = 0
-        self._failed = False
 
     def _point(self, j: int) -> tuple[float, float]:
         assert self.route is not None
@@ -333,7 +332,6 @@ class TierTwo:
                  max(scan.y, target[1]))  # fmt: skip
         goal = self._goal_point(target)
         if goal is None or not g.contains(*goal) or not g.contains(scan.x, scan.y):
-            self._failed = True
             return
         cost = self.params.cost
         base = base_cost(g, cost, self.lethal)
@@ -354,9 +352,7 @@ class TierTwo:
         candidates = gather(request, None if full else ("distance",))
         chosen = vote(candidates, self.rng)
         if chosen < 0:
-            self._failed = True
             return
-        self._failed = False
         self.plans += 1
         self.route = candidates[chosen].route
         self._template = self._describe(candidates, chosen, reason)
