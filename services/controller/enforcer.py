@@ -90,13 +90,16 @@ class Enforcer:
     #: A side-step under way: the move to make after the turn that began it.
     _then: str | None = field(default=None, repr=False)
     _for: tuple[float, float] | None = field(default=None, repr=False)
+    #: (decisions made, action) when it last acted: a sequence goes on only if the decision
+    #: since was its own (Victory or tier 3 may have turned the robot in between).
+    _issued: tuple[int, str] | None = field(default=None, repr=False)
     _sequences: dict[float, list[str]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self._sequences = turn_sequences(self.geometry.profile.actions)
 
     def reset(self) -> None:
-        self._turns, self._then, self._for = [], None, None
+        self._turns, self._then, self._for, self._issued = [], None, None, None
 
     def decide(self, scan: Scan, point: tuple[float, float], kmax: int, history: list[str],
                clear: Callable[[tuple[float, float], tuple[float, float]], bool],
@@ -106,8 +109,19 @@ class Enforcer:
 
         `clear(a, b)`: the straight line a-b is drivable on the grid (from the robot, past
         the lethal margin it may stand in). `seen(a, b)`: every cell of it has been seen."""
-        if self._for != point:
+        ours = self._issued is not None and (len(history), history[-1] if history else "") == (
+            self._issued[0] + 1, self._issued[1]
+        )
+        if self._for != point or not ours:
             self._turns, self._then, self._for = [], None, point
+        action = self._decide(scan, point, kmax, history, clear, seen, door)
+        self._issued = (len(history), action) if action is not None else None
+        return action
+
+    def _decide(self, scan: Scan, point: tuple[float, float], kmax: int, history: list[str],
+                clear: Callable[[tuple[float, float], tuple[float, float]], bool],
+                seen: Callable[[tuple[float, float], tuple[float, float]], bool],
+                door: Door | None) -> str | None:  # fmt: skip
         if self._then is not None:
             move, self._then = self._then, None
             if int(move.split(":")[1]) <= kmax:

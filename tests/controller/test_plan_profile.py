@@ -142,5 +142,5 @@ def test_overrides_for_measuring_are_checked_like_the_profile() -> None:
     assert tuned.grid.cell == 0.15 and tuned.vote.planners == ("distance", "trails")
     with pytest.raises(Tier2Error, match="naming a"):
         with_overrides(plan.tier2, ["grid.size=1"])
-    with pytest.raises(Tier2Error, match="tier2.grid: cell must lie in"):
+    with pytest.raises(Tier2Error, match=r"tier2\.grid: cell must lie in"):
         with_overrides(plan.tier2, ["grid.cell=5"])
