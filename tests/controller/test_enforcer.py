@@ -154,3 +154,17 @@ def test_threading_turns_to_aim_at_the_centre_then_drives_through() -> None:
     assert abs(scan.y - 3.0) < 0.03
     assert turns >= 2  # a sequence, not one turn
     assert GEOMETRY.kmax(scan) >= 1  # and AvoidWalls lets it on
+
+
+def test_a_turn_sequence_stops_when_another_tier_decided_in_between() -> None:
+    walls, door = door_scene(0.84)
+    scan = scan_in(walls, 5.2, 3.05, 0.07)
+    enforcer = Enforcer(GEOMETRY, FOLLOW)
+    history: list[str] = []
+    first = enforcer.decide(scan, (6.1, 3.0), GEOMETRY.kmax(scan), history, always, always, door)
+    assert first is not None and enforcer._turns  # a sequence under way
+    queued = enforcer._turns[0]
+    assert queued != first  # (the scene is one where they differ)
+    history += [first, "pause"]  # ... but the next decision was tier 3's
+    again = enforcer.decide(scan, (6.1, 3.0), GEOMETRY.kmax(scan), history, always, always, door)
+    assert again == first  # planned anew from the pose it stands in, not the old queue
