@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import msgspec
 import numpy as np
 import numpy.typing as npt
 
@@ -147,9 +148,16 @@ class DecisionCycle:
                                 plan)  # fmt: skip
         elif guidance is not None and (enforced := self._enforce(scan, guidance, kmax)):
             vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every)
-            assert guidance.waypoint is not None
-            decision = Decision(enforced, ENFORCER, mode, guidance.waypoint, every, vetoes, {},
-                                kmax, timings, plan)  # fmt: skip
+            assert self.tier_two is not None and guidance.waypoint is not None
+            point = self.tier_two.waypoint() or guidance.waypoint
+            if plan is not None and self.tier_two.current != plan.current:  # it backed off
+                plan = msgspec.structs.replace(
+                    plan,
+                    current=self.tier_two.current,
+                    length=self.tier_two.remaining(scan.x, scan.y),
+                )
+            decision = Decision(enforced, ENFORCER, mode, point, every, vetoes, {}, kmax,
+                                timings, plan)  # fmt: skip
         else:
             decision = self._vote(scan, goal, mode, kmax, model, timings, plan)
         timings["decide_ms"] = (time.perf_counter() - start) * 1e3
@@ -162,11 +170,22 @@ class DecisionCycle:
         if guidance.waypoint is None or tier_two is None or enforcer is None:
             return None
         margin = tier_two.drive + tier_two.params.follow.drive_margin
-        return enforcer.decide(
+        action = enforcer.decide(
             scan, guidance.waypoint, kmax, self.history,
             clear=lambda a, b: tier_two.clear(a, b, margin), seen=tier_two.seen,
             door=guidance.door,
         )  # fmt: skip
+        if action is None and enforcer.back_off:
+            enforcer.back_off = False
+            tier_two.back_off()  # too near a tight door: back to its line-up point
+            point, door = tier_two.waypoint(), tier_two.door()
+            if point is not None:
+                action = enforcer.decide(
+                    scan, point, kmax, self.history,
+                    clear=lambda a, b: tier_two.clear(a, b, margin), seen=tier_two.seen,
+                    door=door,
+                )  # fmt: skip
+        return action
 
     def _vote(self, scan: Scan, goal: tuple[float, float], mode: Mode, kmax: int,
               model: Any, timings: dict[str, float], plan: Plan | None = None,

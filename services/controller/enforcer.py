@@ -93,6 +93,9 @@ class Enforcer:
     #: (decisions made, action) when it last acted: a sequence goes on only if the decision
     #: since was its own (Victory or tier 3 may have turned the robot in between).
     _issued: tuple[int, str] | None = field(default=None, repr=False)
+    #: Set when it abstained in front of a tight door, too near to aim at it: the route
+    #: must go back to the door's line-up point (the cycle tells tier 2).
+    back_off: bool = field(default=False, repr=False)
     _sequences: dict[float, list[str]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -100,6 +103,7 @@ class Enforcer:
 
     def reset(self) -> None:
         self._turns, self._then, self._for, self._issued = [], None, None, None
+        self.back_off = False
 
     def decide(self, scan: Scan, point: tuple[float, float], kmax: int, history: list[str],
                clear: Callable[[tuple[float, float], tuple[float, float]], bool],
@@ -110,7 +114,8 @@ class Enforcer:
         `clear(a, b)`: the straight line a-b is drivable on the grid (from the robot, past
         the lethal margin it may stand in). `seen(a, b)`: every cell of it has been seen."""
         ours = self._issued is not None and (len(history), history[-1] if history else "") == (
-            self._issued[0] + 1, self._issued[1]
+            self._issued[0] + 1,
+            self._issued[1],
         )
         if self._for != point or not ours:
             self._turns, self._then, self._for = [], None, point
@@ -231,17 +236,20 @@ class Enforcer:
             return name
         cx, cy = centre_between_jambs(scan, door)
         distance = math.hypot(cx - scan.x, cy - scan.y)
+        along = (cx - scan.x) * door.axis[0] + (cy - scan.y) * door.axis[1]
         error = wrap(math.atan2(cy - scan.y, cx - scan.x) - scan.theta)
         # Half of the room AvoidWalls leaves on each side: (width / 2 - its half-width) / 2.
         room = (door.width / 2 - self.geometry.profile.corridor_half_width) / 2
         offset = min(max(room, p.thread_offset), 2.5 * p.thread_offset)
         tolerance = math.atan2(offset, max(distance, 1e-6))
         if abs(error) <= tolerance:
-            along = (cx - scan.x) * door.axis[0] + (cy - scan.y) * door.axis[1]
             reach = along + p.thread_through
             k = max((i + 1 for i, m in enumerate(table.forward) if m <= reach), default=0)
             k = min(k, kmax)
             return f"forward:{k}" if k >= 1 else None
+        if along < p.thread_min:
+            self.back_off = True  # too near to aim: no heading leads through from here
+            return None
         turns = self._sequence(error, tolerance)
         if not turns:
             return None

@@ -159,3 +159,17 @@ def test_an_unreachable_target_gives_no_plan_and_is_retried() -> None:
     g = t2.guide(scan, (16.0, 5.0))
     assert g.plan is None and g.waypoint is None and g.goal == (16.0, 5.0)
     assert t2.guide(scan, (16.0, 5.0)).plan is None
+
+
+def test_a_trap_the_plans_keep_leading_into_is_left_to_tier_three_for_a_while() -> None:
+    t2 = tier_two(progress_window=3, stuck_after=2, explore_for=5)
+    walls = l_corridor()
+    target = (9.0, 9.0)
+    look_around(t2, walls, 1.0, 1.0)
+    scan = scan_in(walls, 1.0, 1.0, 0.0)  # the robot never moves
+    plans = [t2.guide(scan, target).plan for _ in range(16)]
+    reasons = [p.reason if p else None for p in plans]
+    assert reasons[:5] == ["new_target", "", "", "", "no_progress"]
+    first_gap = reasons.index(None)
+    assert reasons[first_gap : first_gap + 6] == [None] * 6  # tier 3 alone: no plan at all
+    assert reasons[first_gap + 6] == "no_progress"  # and then tier 2 plans again

@@ -191,6 +191,9 @@ class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: before it; from there the door is threaded: the heading line must pass within
     #: `thread_offset` (m) of the centre, and a move may go `thread_through` (m) past it.
     lineup_radius: float = 0.12
+    #: Threading begins at least this far before the door; nearer and not aimed, the
+    #: robot goes back to the line-up point (it cannot move backwards).
+    thread_min: float = 0.5
     thread_range: float = 1.6
     thread_cone: float = 0.15
     thread_offset: float = 0.012
@@ -200,7 +203,7 @@ class FollowParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         if self.drive_margin < 0:
             raise ValueError("drive_margin must be >= 0")
         for name in ("reach_radius", "visible_range", "turn_tolerance", "lateral_tolerance",
-                     "lineup_radius", "thread_range", "thread_cone", "thread_offset",
+                     "lineup_radius", "thread_min", "thread_range", "thread_cone", "thread_offset",
                      "thread_through"):  # fmt: skip
             _positive(name, getattr(self, name))
         if self.lookahead < 0:
@@ -226,6 +229,10 @@ class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: A newly seen wall across the route replans ("blocked") only within this many metres
     #: along the route from the robot.
     block_horizon: float = 10.0
+    #: After this many no-progress replans in a row within 2 m of one another, tier 3 alone
+    #: drives for `explore_for` decisions (0: never), then tier 2 plans again.
+    stuck_after: int = 3
+    explore_for: int = 40
 
     def __post_init__(self) -> None:
         if self.every < 1 or self.progress_window < 1:
@@ -233,6 +240,8 @@ class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         _positive("progress_min", self.progress_min)
         _positive("strike_radius", self.strike_radius)
         _positive("block_horizon", self.block_horizon)
+        if self.stuck_after < 1 or self.explore_for < 0:
+            raise ValueError("stuck_after must be >= 1 and explore_for >= 0")
         if self.strike_cost < 0 or self.max_strikes < 0:
             raise ValueError("strike_cost and max_strikes must be >= 0")
 

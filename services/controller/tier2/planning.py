@@ -45,6 +45,8 @@ VISIBLE_EPSILON = 0.05
 #: Near the robot and near the goal a route may pass the lethal margin (the robot
 #: stands there; the goal was moved off a wall): the blocked test skips this much (m).
 END_SKIP = 0.3
+#: No-progress replans within this distance of each other count as one trap (m).
+STUCK_DISTANCE = 2.0
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,12 @@ class TierTwo:
     def new_target(self) -> None:
         self.route: Route | None = None
         self.current = 0
+        #: A line-up point that only reaching it passes (the robot came too near its door).
+        self._strict = -1
+        #: No-progress replans in a row within a short distance of each other, where the
+        #: last one was, and how many decisions tier 3 still explores on its own.
+        self._stuck, self._stuck_at = 0, (math.inf, math.inf)
+        self._explore, self._explored = 0, False
         self._target: tuple[float, float] | None = None
         self._template: Plan | None = None
         self._since = 0
@@ -182,10 +190,18 @@ class TierTwo:
         assert self.grid is not None
         timings["grid_ms"] = (time.perf_counter() - began) * 1e3
         here = (scan.x, scan.y)
+        if self._explore > 0:
+            self._explore -= 1
+            self._explored = self._explore == 0  # then plan again at once
+            timings["tier2_ms"] = (time.perf_counter() - began) * 1e3
+            return Guidance(target, None, None, timings)
         reason = self._reason(here, target)
         planning_ms = 0.0
-        if reason == "no_progress":
+        if reason == "no_progress" and self.route is not None:
             self._strike(here)
+            if self._stuck_here(here):
+                timings["tier2_ms"] = (time.perf_counter() - began) * 1e3
+                return Guidance(target, None, None, timings)
         if reason:
             started = time.perf_counter()
             self._plan(scan, target, model if isinstance(model, ModelIndex) else None, reason)
@@ -211,6 +227,9 @@ class TierTwo:
         r = self.params.replan
         if self._target != target:
             return "new_target"
+        if self._explored:
+            self._explored = False
+            return "no_progress"  # back from exploring on its own
         if self.route is None:
             return "budget" if self._since >= r.every else ""
         if self._blocked(here):
@@ -263,6 +282,19 @@ class TierTwo:
             return in_cone or math.dist(here, point) < f.lineup_radius
         return math.dist(here, point) < f.reach_radius
 
+    def waypoint(self) -> tuple[float, float] | None:
+        """The point being pursued: the current waypoint, or the goal past the last."""
+        return None if self.route is None else self._point(self.current)
+
+    def back_off(self) -> None:
+        """In front of a tight door but too near to thread it: back to its line-up point,
+        which now only reaching it passes."""
+        if self.route is None or not 0 < self.current < len(self.route.waypoints):
+            return
+        if self.route.roles[self.current] == DOOR and self.route.roles[self.current - 1] == LINEUP:
+            self.current -= 1
+            self._strict = self.current
+
     def door(self) -> Door | None:
         """The tight door the current waypoint belongs to (line-up point or the door)."""
         if self.route is None or self.current >= len(self.route.waypoints):
@@ -274,6 +306,22 @@ class TierTwo:
         return Door((float(c[0]), float(c[1])), (float(axis[0]), float(axis[1])),
                     lining_up=role == LINEUP,
                     width=float(self.route.widths[self.current]))  # fmt: skip
+
+    def _stuck_here(self, here: tuple[float, float]) -> bool:
+        """Count no-progress replans near one another; after `stuck_after` of them, give
+        the robot to tier 3 alone for `explore_for` decisions (its Explorer leads it away
+        from where it has been), then plan again: a local trap the plans keep leading
+        back into is left the reactive way."""
+        r = self.params.replan
+        near = math.dist(here, self._stuck_at) < STUCK_DISTANCE
+        self._stuck = self._stuck + 1 if near else 1
+        self._stuck_at = here
+        if self._stuck < r.stuck_after or r.explore_for == 0:
+            return False
+        self._stuck = 0
+        self._explore = r.explore_for
+        self.route, self._template = None, None
+        return True
 
     def _strike(self, here: tuple[float, float]) -> None:
         """Remember where the plan could not be followed: the current waypoint when it is
@@ -325,7 +373,7 @@ class TierTwo:
         self._target = target
         self._since = 0
         self._best, self._best_at = math.inf, 0
-        self.route, self.current, self._template = None, 0, None
+        self.route, self.current, self._template, self._strict = None, 0, None, -1
         g = self.grid
         assert g is not None
         g.ensure(min(scan.x, target[0]), min(scan.y, target[1]), max(scan.x, target[0]),
