@@ -78,6 +78,7 @@ def _row(label: str, profile: str, run: int, args: argparse.Namespace, world: Wo
             )
     if o.planning_ms:
         row["planning"] = latency(o.planning_ms)
+        row["planning_by_reason"] = {k: latency(v) for k, v in o.planning_by_reason.items()}
         row["cycle_without_planning"] = latency(o.cycle_ms)
         row["replans"] = dict(o.replans)
         row["failed"] = [i for i, k in enumerate(o.outcomes) if k != "reached"]
@@ -97,6 +98,15 @@ def _print_tier2(row: dict[str, object]) -> None:
               f"{row['replans']}); cycle without planning: median {cycle['median_ms']:.2f} ms, "
               f"p99 {cycle['p99_ms']:.2f} ms; not reached: {row['failed']}",
               flush=True)  # fmt: skip
+        by = row.get("planning_by_reason")
+        if isinstance(by, dict):
+            print(
+                f"{'':16s} planning by reason: "
+                + "; ".join(
+                    f"{k} median {v['median_ms']:.1f} p99 {v['p99_ms']:.1f} ms"
+                    for k, v in by.items()
+                )
+            )
 
 
 def main() -> int:

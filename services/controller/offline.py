@@ -40,6 +40,7 @@ class Outcome:
     #: Tier 2: the planning time of every replanning decision, the decision time of every
     #: decision that did not plan, why plans were made, and the tiers that decided.
     planning_ms: list[float] = field(default_factory=list)
+    planning_by_reason: dict[str, list[float]] = field(default_factory=dict)
     cycle_ms: list[float] = field(default_factory=list)
     replans: Counter[str] = field(default_factory=Counter)
     tiers: Counter[str] = field(default_factory=Counter)
@@ -126,6 +127,7 @@ def _note(out: Outcome, record: DecisionRecord) -> None:
     plan = record.plan
     if plan is not None and plan.replanned:
         out.planning_ms.append(plan.planning_ms)
+        out.planning_by_reason.setdefault(plan.reason, []).append(plan.planning_ms)
         out.replans[plan.reason] += 1
     elif "decide_ms" in record.timings:
         out.cycle_ms.append(record.timings["decide_ms"])

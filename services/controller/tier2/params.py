@@ -120,9 +120,10 @@ class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: a route twice as long can win on a planner's small preference.
     max_detour: float = 1.25
     #: The replanning reasons on which every planner proposes a route; on the others
-    #: ("blocked", "no_progress": the route is repaired while the robot is under way) only
-    #: the distance planner does, and every planner still scores its route.
-    full_vote_on: tuple[str, ...] = ("new_target", "budget")
+    #: ("blocked", "no_progress", "budget": the route is repaired while the robot is under
+    #: way, against the grid as it has grown) only the distance planner does, and every
+    #: planner still scores its route.
+    full_vote_on: tuple[str, ...] = ("new_target",)
 
     def __post_init__(self) -> None:
         if not self.planners or self.planners[0] != "distance":
