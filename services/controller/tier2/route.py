@@ -221,12 +221,19 @@ def _doorways_on(grid: OccupancyGrid, a: FloatArray, b: FloatArray,
                 end += 1
             upper = clear[end + 1] if end + 1 < len(t) else np.inf
             mid = (k + end) // 2
-            if clear[k] <= upper:
+            if clear[k] <= upper and _widens(clear, t, mid, params):
                 # Crossing obliquely, the route is nearest a jamb before the door's plane:
                 # the doorway is the point near the minimum where the passage is narrowest.
                 best: tuple[float, int] | None = None
-                for j in range(max(mid - 6, 0), min(mid + 7, len(t))):
-                    width, _ = narrowest(grid, float(xs[j]), float(ys[j]), params.door_width)
+                width, _ = narrowest(grid, float(xs[mid]), float(ys[mid]), params.door_width)
+                window = (
+                    [mid]
+                    if width <= params.door_width
+                    else range(max(mid - 6, 0), min(mid + 7, len(t)), 2)
+                )
+                for j in window:
+                    if j != mid:
+                        width, _ = narrowest(grid, float(xs[j]), float(ys[j]), params.door_width)
                     if width <= params.door_width and (best is None or width < best[0]):
                         best = (width, j)
                 if best is not None:
@@ -239,6 +246,21 @@ def _doorways_on(grid: OccupancyGrid, a: FloatArray, b: FloatArray,
         else:
             k += 1
     return out
+
+
+def _widens(clear: FloatArray, t: FloatArray, mid: int, params: RouteParams) -> bool:
+    """A cheap first test of a doorway at a clearance minimum: `door_flank` before or
+    after it along the segment (where the segment reaches) the clearance is larger by a
+    quarter of `door_widening`. A corridor's flat minimum is no doorway; a door crossed
+    obliquely widens on one side at least (`is_doorway` then decides)."""
+    rise = clear[mid] + params.door_widening / 4
+    step = float(t[1] - t[0]) if len(t) > 1 else 1.0
+    for side in (-1.0, 1.0):
+        at = float(t[mid]) + side * params.door_flank
+        j = min(max(round(at / step), 0), len(t) - 1)
+        if clear[j] >= rise or not 0.0 <= at <= float(t[-1]):
+            return True
+    return False
 
 
 def _kept(grid: OccupancyGrid, cells: IntArray, wanted: float) -> IntArray:
