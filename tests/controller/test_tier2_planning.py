@@ -173,3 +173,28 @@ def test_a_trap_the_plans_keep_leading_into_is_left_to_tier_three_for_a_while() 
     first_gap = reasons.index(None)
     assert reasons[first_gap : first_gap + 6] == [None] * 6  # tier 3 alone: no plan at all
     assert reasons[first_gap + 6] == "no_progress"  # and then tier 2 plans again
+
+
+def test_a_tight_doors_line_up_point_is_passed_only_far_enough_before_it() -> None:
+    """Two rooms joined by a 0.9 m door: the route threads it. The line-up point counts as
+    passed inside the door's cone at least `thread_min` before the door, not nearer; backed
+    off to it, only reaching it passes it."""
+    from services.controller.tier2.route import DOOR, LINEUP
+
+    walls = np.array([[0, 0, 12, 0], [12, 0, 12, 6], [12, 6, 0, 6], [0, 6, 0, 0],
+                      [6, 0, 6, 2.55], [6, 3.45, 6, 6]], float)  # fmt: skip
+    t2 = tier_two()
+    look_around(t2, walls, 2.0, 3.0)
+    g = t2.guide(scan_in(walls, 2.0, 3.0, 0.0), (10.0, 3.0))
+    assert t2.route is not None and g.plan is not None
+    roles = list(t2.route.roles)
+    lineup, door = roles.index(LINEUP), roles.index(DOOR)
+    cx = float(t2.route.centres[door, 0])
+    assert t2._passed((cx - 1.2, 3.0), lineup)  # in the cone, 1.2 m before: threading
+    assert not t2._passed((cx - 0.3, 3.0), lineup)  # too near to aim
+    t2.current = door
+    t2.back_off()
+    assert t2.current == lineup
+    assert not t2._passed((cx - 1.2, 3.0), lineup)  # the cone no longer passes it ...
+    point = t2.route.waypoints[lineup]
+    assert t2._passed((float(point[0]) + 0.05, float(point[1])), lineup)  # ... reaching does

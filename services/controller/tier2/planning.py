@@ -278,8 +278,13 @@ class TierTwo:
             lateral = abs(-(cx - here[0]) * ay + (cy - here[1]) * ax)
             if role == DOOR:
                 return along <= 0.05  # through the door's plane
-            in_cone = 0.05 < along <= f.thread_range and lateral <= along * math.tan(f.thread_cone)
-            return in_cone or math.dist(here, point) < f.lineup_radius
+            if math.dist(here, point) < f.lineup_radius:
+                self._strict = -1
+                return True
+            # In the line-up zone: near enough the axis, and far enough before the door to
+            # aim (unless the robot came too near and was sent back to the point itself).
+            cone = lateral <= along * math.tan(f.thread_cone)
+            return cone and f.thread_min <= along <= f.thread_range and self._strict != j
         return math.dist(here, point) < f.reach_radius
 
     def waypoint(self) -> tuple[float, float] | None:
