@@ -128,3 +128,28 @@ def test_true_walls_grid_is_exact() -> None:
     assert grid.occ[grid.index(3.0, 0.0)]
     with pytest.raises(ValueError, match="walls"):
         from_walls(GridParams(), 1.0, np.zeros((0, 4)))
+
+
+def test_the_grid_and_a_plan_draw_on_an_axis() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from common.records import Plan, Waypoint
+    from services.controller.tier2.plot import INFLATED, draw_grid, draw_plan
+
+    scan = scan_in(box(6, 4), 2.0, 2.0, 0.0)
+    grid = grid_around(GridParams(), 1.0, scan.x, scan.y)
+    grid.integrate(scan)
+    fig, ax = plt.subplots()
+    image = draw_grid(ax, grid, inflation=0.4)
+    assert image.get_extent() == pytest.approx([grid.bounds[0], grid.bounds[2],
+                                                grid.bounds[1], grid.bounds[3]])  # fmt: skip
+    drawn = np.asarray(image.get_array())
+    assert {UNKNOWN, FREE, OCCUPIED, INFLATED} <= set(np.unique(drawn).tolist())
+    plan = Plan(id=1, planner="distance", waypoints=[Waypoint(4.0, 1.0, "corner")],
+                alternative_waypoints=[Waypoint(4.0, 3.0)])  # fmt: skip
+    draw_plan(ax, plan, (2.0, 2.0), (5.0, 2.0))
+    assert len(ax.lines) >= 3  # the route, its waypoint, the current one, the alternative
+    plt.close(fig)
