@@ -81,6 +81,21 @@ class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     landmark: str = ""
 
 
+class PlanCandidate(Part):
+    """One distinct route a replanning decision weighed, and how every planner rated it."""
+
+    #: The planners that proposed this route (identical routes count once).
+    planners: list[str]
+    waypoints: list[Waypoint] = []
+    length: float = 0.0
+    #: Every voting planner's normalised score in [0, 10] (empty when not voted).
+    scores: dict[str, float] = {}
+    #: Every voting planner's raw objective of this route.
+    costs: dict[str, float] = {}
+    #: Why it was not put to the vote ("detour": far longer than the shortest), else "".
+    excluded: str = ""
+
+
 class Plan(Part):
     """The tier-2 plan a decision followed: the chosen route, how the planners scored it, and
     the strongest alternative, so that Why can say why this way and which way."""
@@ -112,6 +127,8 @@ class Plan(Part):
     reason: str = ""
     #: Time spent planning at this decision (0 when it only followed the plan).
     planning_ms: float = 0.0
+    #: On a replanning decision, every candidate route put to (or kept from) the vote.
+    candidates: list[PlanCandidate] = []
 
 
 class DecisionRecord(Record, tag="decision_record"):

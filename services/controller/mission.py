@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import msgspec
+import numpy as np
 
 from common.records import DecisionRecord, SensorState, TaskEvent
 from services.controller.cycle import Decision, DecisionCycle
@@ -130,9 +131,23 @@ class Mission:
             payload = log.read_payload(ident)
             assert payload is not None
             record = msgspec.msgpack.decode(payload, type=DecisionRecord)
-            if record.task == self.task and record.pose is not None:
+            if record.pose is None:
+                continue
+            scan = _scan_of(record)
+            if record.task == self.task:
                 self.task_decisions += 1
-                self.cycle.replay(record.pose, record.chosen)
+                self.cycle.replay(record.pose, record.chosen, scan)
+            elif scan is not None:
+                self.cycle.see(scan)  # tier 2's grid keeps what every earlier target showed
+
+
+def _scan_of(record: DecisionRecord) -> Scan | None:
+    if record.pose is None or not record.scan or record.laser is None:
+        return None
+    x, y, theta = record.pose
+    laser = record.laser
+    return Scan(x, y, theta, np.asarray(record.scan, dtype=np.float64), laser.angle_min,
+                laser.angle_increment, laser.range_max)  # fmt: skip
 
 
 def decision_record(
@@ -164,4 +179,8 @@ def decision_record(
         laser=state.laser,
         model_revision=revision,
         timings=decision.timings,
+        plan=decision.plan,
+        # tier 3 pursues a waypoint, not the target itself
+        plan_active=decision.plan is not None
+        and decision.plan.current < len(decision.plan.waypoints),
     )

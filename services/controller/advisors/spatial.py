@@ -162,6 +162,8 @@ class Trailer:
         laser = index.model.laser
         if laser is None:  # a model without its scans' geometry cannot say what was seen
             return -1
+        if self._sees_target and next(iter(self._sees_target))[0] != index.revision:
+            self._sees_target.clear()  # a new model: the old answers are never asked again
         if key not in self._sees_target:
             markers = index.model.trails[trail].markers
             sees = (_marker_scan(m, laser).can_see_point(*target, VISIBLE_EPSILON) for m in markers)
