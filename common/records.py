@@ -228,6 +228,14 @@ class OccupancyGrid(Record, tag="occupancy_grid"):
     cells: bytes = b""
     revision: int = 0
 
+    def __post_init__(self) -> None:
+        check_point("origin", self.origin_x, self.origin_y)
+        if not (math.isfinite(self.resolution) and self.resolution > 0):
+            raise ValueError(f"resolution: {self.resolution!r} is not a positive cell size")
+        if self.width < 0 or self.height < 0 or len(self.cells) != self.width * self.height:
+            raise ValueError(f"cells: {len(self.cells)} bytes for a {self.width} x "
+                             f"{self.height} grid")  # fmt: skip
+
 
 class TaskPage(Record, tag="task_page"):
     """One page of the run's task events (`controller/tasks?from=K`), in the order they

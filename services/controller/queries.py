@@ -14,6 +14,7 @@ from common.records import (
     DecisionRecord,
     EvaluateRequest,
     LaserGeometry,
+    OccupancyGrid,
     Pose,
     RunInfo,
     SensorState,
@@ -48,8 +49,9 @@ Model = Callable[[], tuple[object | None, int | None]]
 
 
 class ControllerQueries:
-    """Answers `controller/decisions`, `controller/tasks`, `controller/run` and
-    `controller/evaluate`; thread-safe with the drive loop through `lock`."""
+    """Answers `controller/decisions`, `controller/tasks`, `controller/run`,
+    `controller/occupancy` and `controller/evaluate`; thread-safe with the drive loop
+    through `lock`."""
 
     def __init__(self, mission: Mission, log: DecisionLog, lock: threading.Lock, robot: Robot,
                  model: Model, profile: str = "") -> None:  # fmt: skip
@@ -60,6 +62,7 @@ class ControllerQueries:
         self.model = model
         self.profile = profile
         self._json = msgspec.json.Encoder()
+        self._grid: OccupancyGrid | None = None
 
     # ----------------------------------------------------------------- stored decisions
 
@@ -147,6 +150,31 @@ class ControllerQueries:
                            target=mission.task if mission.target is not None else None,
                            targets=len(mission.targets), profile=self.profile)  # fmt: skip
         return encode_like(request, info)
+
+    def occupancy(self, request: Request) -> Reply:
+        """The occupancy grid tier 2 has built so far (the `plan` profile)."""
+        grid = self.grid()
+        if grid is None:
+            tier2 = self.mission.cycle.tier_two is not None
+            raise RecordError(
+                "no_grid",
+                "occupancy: no grid yet; the robot has not scanned anything" if tier2 else
+                f"occupancy: the {self.profile or 'running'} profile has no tier 2, so no "
+                "occupancy grid is kept (start the controller with --profile plan)",
+                "occupancy",
+            )  # fmt: skip
+        return encode_like(request, grid)
+
+    def grid(self) -> OccupancyGrid | None:
+        """The grid as a record, made again only when it has changed."""
+        with self.lock:
+            tier_two = self.mission.cycle.tier_two
+            grid = tier_two.grid if tier_two is not None else None
+            if grid is None:
+                return None
+            if self._grid is None or self._grid.revision != grid.updates:
+                self._grid = grid.to_record()
+            return self._grid
 
     # ----------------------------------------------------------------- hypotheticals
 

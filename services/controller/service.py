@@ -1,7 +1,9 @@
 """The controller as a Zenoh service: it drives the simulator over `sim/act` (the one drive
 loop, services/controller/drive.py), logs every decision before publishing it on
 `controller/decision`, publishes TaskEvents on `controller/task`, and answers
-`controller/decisions`, `controller/tasks`, `controller/run` and `controller/evaluate`."""
+`controller/decisions`, `controller/tasks`, `controller/run`, `controller/occupancy` and
+`controller/evaluate`. A `plan` controller keeps its occupancy grid in the run folder too,
+written at every target's end."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import msgspec
 
 from common.clients.sim import SimClient
 from common.exit_codes import OK, USAGE
+from common.occupancy import save_occupancy
 from common.records import DecisionRecord, SensorState, TaskEvent
 from common.shell import Shell, configure_logging, run_service
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
@@ -108,14 +111,22 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
     shell.serve(keys.controller_decisions, queries.decisions)
     shell.serve(keys.controller_tasks, queries.tasks)
     shell.serve(keys.controller_run, queries.run)
+    shell.serve(keys.controller_occupancy, queries.occupancy)
     shell.announce()
     state = sim.sense() if resumed else sim.reset(None)
     log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
+
+    def keep_grid() -> None:
+        grid = queries.grid()
+        if grid is not None:
+            save_occupancy(args.run_dir, grid)
 
     def events(happened: list[TaskEvent], now: SensorState) -> SensorState:
         for event in happened:
             task_pub.put(decisions.append_task(event))
             _log_event(event, mission, len(targets))
+        if any(e.kind != "started" for e in happened):
+            keep_grid()
         return now
 
     def decided(record: DecisionRecord) -> None:
@@ -133,6 +144,7 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
 
     shell.worker(mission_loop, "controller-drive")
     shell.run()
+    keep_grid()
     feed.close()
     decisions.close()
     return OK

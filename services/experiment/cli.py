@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from common.exit_codes import INTERRUPTED, USAGE
+from common.occupancy import OCCUPANCY_FILE, load_occupancy
 from services.controller.profile import PROFILES as CONTROLLER_PROFILES
 from services.experiment.collect import collect
 from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
@@ -86,7 +87,9 @@ def main(args: argparse.Namespace) -> int:
     plot_histograms(run, out / "statistics.png")
     assert run.stack is not None
     model, _ = store.load(run.stack / "model")
-    plot_model(world, model, out / "spatial_model.png")
+    grid_file = run.stack / "controller" / OCCUPANCY_FILE
+    grid = load_occupancy(grid_file) if grid_file.exists() else None
+    plot_model(world, model, out / "spatial_model.png", grid)
     t = report["targets"]
     print(f"{t['reached']}/{t['total']} targets reached, {report['decisions']['total']} "
           f"decisions, explained in {report['explain_ms']['all']:.3f} ms on average, "

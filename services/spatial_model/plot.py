@@ -1,5 +1,5 @@
 """`whynav model plot`: the world with the learned regions, doors, trails, conveyor counts
-and skeleton drawn over it."""
+and skeleton drawn over it, and under them the occupancy grid a `plan` run built."""
 
 from __future__ import annotations
 
@@ -12,17 +12,37 @@ import matplotlib
 
 matplotlib.use("Agg")
 import numpy as np
+from matplotlib.colors import ListedColormap
 from matplotlib.patches import Arc, Circle
 
-from common.records import SpatialModel
+from common.occupancy import OCCUPANCY_FILE, OccupancyFileError, load_occupancy
+from common.records import OccupancyGrid, SpatialModel
 from services.sim.plot import floor_axes, save_figure
 from services.sim.world import World, WorldError, default_world, load_world
 from services.spatial_model import store
 
+#: Unknown, free, occupied: light enough for the model to read over them.
+GRID_COLOURS = ("#e6e6e6", "#ffffff", "#4d4d4d")
 
-def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
+
+def draw_occupancy(ax: object, grid: OccupancyGrid, zorder: float = 0.0) -> object:
+    """The grid's cells under whatever else is drawn; the image."""
+    cells = np.frombuffer(grid.cells, dtype=np.uint8).reshape(grid.height, grid.width)
+    x0, y0 = grid.origin_x, grid.origin_y
+    extent = (x0, x0 + grid.width * grid.resolution, y0, y0 + grid.height * grid.resolution)
+    return ax.imshow(np.minimum(cells, 2), origin="lower", extent=extent,  # type: ignore[attr-defined]
+                     cmap=ListedColormap(GRID_COLOURS), vmin=0, vmax=2,
+                     interpolation="nearest", zorder=zorder)  # fmt: skip
+
+
+def plot_model(world: World, model: SpatialModel, out: str | Path,
+               occupancy: OccupancyGrid | None = None) -> Path:  # fmt: skip
     x0, y0, x1, y1 = world.bounds
     fig, ax = floor_axes(world, linewidth=0.6)
+    if occupancy is not None:
+        draw_occupancy(ax, occupancy, zorder=-1)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
     cell = model.conveyor_cell
     if model.conveyors:
         nx, ny = math.ceil((x1 - x0) / cell), math.ceil((y1 - y0) / cell)
@@ -50,9 +70,13 @@ def plot_model(world: World, model: SpatialModel, out: str | Path) -> Path:
     for trail in model.trails:
         ax.plot([m.x for m in trail.markers], [m.y for m in trail.markers], color="tab:blue",
                 lw=1.0, marker="o", ms=2)  # fmt: skip
+    seen = ""
+    if occupancy is not None:
+        known = np.count_nonzero(np.frombuffer(occupancy.cells, dtype=np.uint8))
+        seen = f"; grid {known * occupancy.resolution**2:,.0f} m² seen"
     ax.set_title(f"{world.name}: spatial model revision {model.revision} — {len(model.regions)} "
                  f"regions, {sum(len(r.doors) for r in model.regions)} doors, "
-                 f"{len(model.trails)} trails")  # fmt: skip
+                 f"{len(model.trails)} trails{seen}")  # fmt: skip
     return save_figure(fig, out)
 
 
@@ -63,6 +87,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       help="the spatial-model service's run folder")  # fmt: skip
     plot.add_argument("--world", help="world file or shipped name (default: office)")
     plot.add_argument("--out", required=True, help="PNG to write")
+    plot.add_argument(
+        "--grid", metavar="FILE",
+        help=f"an occupancy grid to draw underneath (default: the run's own "
+        f"controller/{OCCUPANCY_FILE} beside the model's folder, if a plan run left one)",
+    )  # fmt: skip
     plot.set_defaults(run=plot_job)
 
 
@@ -76,5 +105,17 @@ def plot_job(args: argparse.Namespace) -> int:
         print(f"whynav model plot: {e}", file=sys.stderr)
         return 2
     model, _ = store.load(args.run_folder)
-    print(f"wrote {plot_model(world, model, args.out)}")
+    beside = Path(args.run_folder).resolve().parent / "controller" / OCCUPANCY_FILE
+    grid_file = args.grid or (beside if beside.exists() else None)
+    grid = None
+    if grid_file is not None:
+        try:
+            grid = load_occupancy(grid_file)
+        except OccupancyFileError as e:
+            print(f"whynav model plot: {e}", file=sys.stderr)
+            return 2
+    print(
+        f"wrote {plot_model(world, model, args.out, grid)}"
+        + (f" (with the occupancy grid of {grid_file})" if grid is not None else "")
+    )
     return 0

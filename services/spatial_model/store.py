@@ -9,19 +9,11 @@ from pathlib import Path
 import msgspec
 import numpy as np
 
+from common.files import write_atomically
 from common.records import SpatialModel
 
 MODEL_FILE = "spatial_model.msgpack"
 TRACES_FILE = "spatial_traces.npz"
-
-
-def _replace(path: Path, data: bytes) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def save(folder: str | Path, model: SpatialModel, traces: list[np.ndarray]) -> None:
@@ -30,7 +22,8 @@ def save(folder: str | Path, model: SpatialModel, traces: list[np.ndarray]) -> N
     tmp = folder / (TRACES_FILE + ".tmp.npz")
     np.savez(tmp, *traces)
     os.replace(tmp, folder / TRACES_FILE)
-    _replace(folder / MODEL_FILE, msgspec.msgpack.encode(model))  # the model last: it commits
+    # the model last: it commits
+    write_atomically(folder / MODEL_FILE, msgspec.msgpack.encode(model))
 
 
 def load(folder: str | Path) -> tuple[SpatialModel, list[np.ndarray]]:

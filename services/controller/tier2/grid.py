@@ -24,6 +24,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from common import records
 from services.controller.perception import Scan
 from services.controller.tier2.params import GridParams
 
@@ -182,6 +183,9 @@ class OccupancyGrid:
         self.dist_cap = float(dist_cap)
         #: Counts changes of occupancy, so that derived maps know when to rebuild.
         self.revision = 0
+        #: Counts every scan or wall cast into the grid (free cells change without a
+        #: revision): what a reader compares to know whether to draw again.
+        self.updates = 0
         #: The grid reached `max_cells` and no longer grows: what lies beyond is not kept.
         self.clipped = False
         x0, y0, x1, y1 = bounds
@@ -284,6 +288,7 @@ class OccupancyGrid:
             scan.theta + scan.angle_min + np.arange(scan.n) * scan.angle_increment, dtype=np.float64
         )
         p = self.params
+        self.updates += 1
         flips_on = np.empty(scan.n * 2, dtype=np.int64)
         flips_off = np.empty(scan.n * 8, dtype=np.int64)
         counts = np.zeros(2, dtype=np.int64)
@@ -327,6 +332,7 @@ class OccupancyGrid:
         self.hit_x[flat] = hx
         self.hit_y[flat] = hy
         self.revision += 1
+        self.updates += 1
 
     # ------------------------------------------------------------------ queries
 
@@ -336,6 +342,14 @@ class OccupancyGrid:
 
     def known_fraction(self) -> float:
         return float(self.observed.mean())
+
+    def to_record(self) -> records.OccupancyGrid:
+        """The grid as the record others read (`controller/occupancy`, the run folder):
+        cell states only, which is all a drawing or a client needs."""
+        return records.OccupancyGrid(
+            origin_x=self.x0, origin_y=self.y0, resolution=self.cell, width=self.nx,
+            height=self.ny, cells=self.state().tobytes(), revision=self.updates,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ persistence
 
