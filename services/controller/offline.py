@@ -1,5 +1,5 @@
 """The controller against an in-process simulator (no Zenoh): for benchmarks and offline
-measurement, on the same decision cycle, mission and learner as the services."""
+measurement, on the same drive loop, decision cycle, mission and learner as the services."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from common.actions import parse_action
-from common.records import DecisionRecord, Pose, SensorState
+from common.records import ActResult, DecisionRecord, Pose, SensorState, TaskEvent
 from common.validation import RecordError
 from services.controller.cycle import DecisionCycle
+from services.controller.drive import Hooks, drive
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
 from services.controller.tier2.params import with_overrides
@@ -79,44 +79,43 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     cycle = DecisionCycle(profile, seed=seed, walls=world.walls if true_walls else None)
     mission = Mission(targets, cycle, run=run,
                       model=lambda: (keeper.index, keeper.model.revision))  # fmt: skip
-    state = sim.state
-    collisions = 0
     began = time.perf_counter()
-    per_task: list[int] = []
-    out = Outcome(0, len(targets), per_task, 0, 0.0)
+    out = Outcome(0, len(targets), [], 0, 0.0)
     leg: list[tuple[float, float]] = []
-    start = (state.pose.x, state.pose.y)
-    while True:
-        step = mission.step(state)
-        for event in step.events:
+    start = (sim.state.pose.x, sim.state.pose.y)
+
+    def events(happened: list[TaskEvent], state: SensorState) -> SensorState:
+        nonlocal leg, start
+        for event in happened:
             if spatial:
                 keeper.observe_event(event)
-            if event.kind in ("reached", "abandoned"):
-                out.outcomes.append(event.kind)
-                out.starts.append(start)
-                out.paths.append([*leg, (state.pose.x, state.pose.y)])
-                leg = []
+            if event.kind not in ("reached", "abandoned"):
+                continue
+            out.outcomes.append(event.kind)
+            out.starts.append(start)
+            out.paths.append([*leg, (state.pose.x, state.pose.y)])
+            leg = []
             if per_leg and event.kind == "abandoned" and event.target is not None:
                 state = _place_near(sim, event.target)
-            if event.kind in ("reached", "abandoned"):
-                start = (state.pose.x, state.pose.y)
-                per_task.append(event.decisions)
-                if progress:
-                    done = len(per_task)
-                    print(f"  [{done}/{len(targets)}] {event.kind} after {event.decisions} "
-                          f"decisions", file=sys.stderr, flush=True)  # fmt: skip
-        if step.done:
-            break
-        assert step.action is not None and step.record is not None
+            start = (state.pose.x, state.pose.y)
+            out.decisions.append(event.decisions)
+            if progress:
+                print(f"  [{len(out.decisions)}/{len(targets)}] {event.kind} after "
+                      f"{event.decisions} decisions", file=sys.stderr, flush=True)  # fmt: skip
+        return state
+
+    def decided(record: DecisionRecord) -> None:
         if spatial:
-            keeper.observe_record(step.record)
-        _note(out, step.record)
-        leg.append((state.pose.x, state.pose.y))
-        result = sim.act(parse_action(step.action))
-        collisions += result.collided
-        state = result.state
+            keeper.observe_record(record)
+        _note(out, record)
+        if record.pose is not None:
+            leg.append((record.pose[0], record.pose[1]))
+
+    def acted(result: ActResult) -> None:
+        out.collisions += result.collided
+
+    drive(sim, mission, sim.state, Hooks(events=events, decided=decided, acted=acted))
     out.reached = mission.outcomes.count("reached")
-    out.collisions = collisions
     out.wall_s = time.perf_counter() - began
     return out
 
