@@ -1,7 +1,7 @@
-"""Action names ("forward:4", "left:2", "pause") and the per-profile tables of magnitudes.
+"""Action names ("forward:4", "left:2", "pause") and the action sets that give them magnitudes.
 
-An action is named by its kind and a 1-based index into the profile's table, so that
-records stay readable and independent of the exact distances a profile uses.
+An action is named by its kind and a 1-based index into its action set, so that records stay
+readable and independent of the exact distances an action set uses.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ class Action(msgspec.Struct, frozen=True, tag="action", tag_field="type", omit_d
     """One action: a move forward, a turn in place, or the pause (index 0).
 
     `magnitude` may name the distance (m) or angle (rad) outright instead of an index;
-    the simulator checks it against the profile's table.
+    the simulator checks it against its action set.
     """
 
     kind: ActionKind
@@ -42,7 +42,7 @@ class Action(msgspec.Struct, frozen=True, tag="action", tag_field="type", omit_d
 
 
 class ActionNameError(ValueError):
-    """An action name that does not parse, or names no action of the profile."""
+    """An action name that does not parse, or names no action of the action set."""
 
 
 def parse_action(name: str) -> Action:
@@ -64,10 +64,10 @@ def action_order(name: str) -> tuple[int, int]:
 
 
 @dataclass(frozen=True)
-class ActionTable:
-    """The magnitudes of one profile: forward distances (m) and turn angles (rad)."""
+class ActionSet:
+    """The actions a robot has: forward distances (m) and turn angles (rad), by name."""
 
-    profile: str
+    name: str
     forward: tuple[float, ...]
     turn: tuple[float, ...]
     #: Every action name of the table, for fast membership tests.
@@ -115,18 +115,27 @@ class ActionTable:
         action = parse_action(name)
         if name not in self:
             raise ActionNameError(
-                f"{name[:40]!r} is not an action of the {self.profile} profile "
+                f"{name[:40]!r} is not an action of the {self.name} action set "
                 f"(forward:1..{len(self.forward)}, left/right:1..{len(self.turn)}, pause)"
             )
         return action
 
 
 @cache
-def action_table(profile: str) -> ActionTable:
-    """The action table a profile names (`common/data/action_tables.toml`)."""
-    text = resources.files("common").joinpath("data/action_tables.toml").read_text("utf-8")
-    tables = tomllib.loads(text)
-    if profile not in tables:
-        raise KeyError(f"no action table {profile!r}; known: {', '.join(sorted(tables))}")
-    entry = tables[profile]
-    return ActionTable(profile, tuple(entry["forward"]), tuple(entry["turn"]))
+def _action_sets() -> dict[str, dict[str, list[float]]]:
+    text = resources.files("common").joinpath("data/action_sets.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def action_set_names() -> tuple[str, ...]:
+    return tuple(sorted(_action_sets()))
+
+
+@cache
+def action_set(name: str) -> ActionSet:
+    """A named action set of `common/data/action_sets.toml` ("paper", "semaforr-2021")."""
+    tables = _action_sets()
+    if name not in tables:
+        raise KeyError(f"no action set {name!r}; known: {', '.join(sorted(tables))}")
+    entry = tables[name]
+    return ActionSet(name, tuple(entry["forward"]), tuple(entry["turn"]))

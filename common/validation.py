@@ -1,6 +1,6 @@
 """Decoding and checking DecisionRecords, with errors that name the offending field.
 
-A record is checked against the action table of the profile that will explain it,
+A record is checked against the action set of the profile that will explain it,
 because "forward:6" is an action in one profile and not in another.
 """
 
@@ -13,7 +13,7 @@ from typing import Any
 
 import msgspec
 
-from common.actions import PAUSE, ActionNameError, ActionTable
+from common.actions import PAUSE, ActionNameError, ActionSet
 from common.records import VETOERS, DecisionRecord, ErrorReply, Plan, Waypoint, normalize_tier
 
 #: Decision ids beyond this are no ids (0 is a hypothetical decision's).
@@ -132,7 +132,7 @@ def decode_record_msgpack(data: bytes) -> DecisionRecord:
         raise RecordError("malformed_msgpack", f"malformed MessagePack: {e}") from None
 
 
-def _check_action(name: str, table: ActionTable, field: str) -> None:
+def _check_action(name: str, table: ActionSet, field: str) -> None:
     if name in table.name_set:
         return
     try:
@@ -141,8 +141,8 @@ def _check_action(name: str, table: ActionTable, field: str) -> None:
         raise RecordError("unknown_action", f"{field}: {e}", field) from None
 
 
-def validate_record(record: DecisionRecord, table: ActionTable) -> str:
-    """Check a record's meaning against an action table; return its normalised tier.
+def validate_record(record: DecisionRecord, table: ActionSet) -> str:
+    """Check a record's meaning against an action set; return its normalised tier.
 
     `candidates` are the actions tier 3 weighed; vetoed actions may be listed there too
     or only in `vetoes` (as docs/interfaces.md does). Raises RecordError naming the field for:

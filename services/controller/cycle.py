@@ -75,8 +75,8 @@ class DecisionCycle:
         self.geometry = Geometry.of(profile)
         self.rng = np.random.default_rng(seed)
         if advisors is None:
-            advisors = [COMMONSENSE[n] for n in profile.commonsense if n in COMMONSENSE]
-            advisors += spatial_advisors(profile.spatial)
+            advisors = [COMMONSENSE[n] for n in profile.commonsense]
+            advisors += spatial_advisors(profile.spatial, profile.trailer.visible_epsilon)
         self.advisors: list[Advisor] = list(advisors)
         if tier_two is None and profile.tier2 is not None:
             tier_two = TierTwo(profile, self.rng, walls)

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from common.actions import ActionTable
+from common.actions import ActionSet
 from services.controller.perception import Scan, wrap
 from services.controller.tier1 import Geometry, not_opposite, sweep_in_view
 from services.controller.tier2.params import FollowParams
@@ -59,7 +59,7 @@ class Door:
     width: float = 0.8
 
 
-def turn_sequences(table: ActionTable, max_turns: int = MAX_TURNS) -> dict[float, list[str]]:
+def turn_sequences(table: ActionSet, max_turns: int = MAX_TURNS) -> dict[float, list[str]]:
     """Every net rotation reachable with up to `max_turns` turns (either way), with a
     shortest sequence of turn names for it (bounded by MAX_STATES angles)."""
     steps = [(f"left:{i + 1}", a) for i, a in enumerate(table.turn)]

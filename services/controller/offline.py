@@ -74,8 +74,7 @@ def navigate(world: World, targets: list[tuple[float, float]], profile_name: str
     if not spatial:
         profile = tuned(profile, spatial=())
     keeper = keeper if keeper is not None else ModelKeeper()
-    sim = Simulator(world, SimConfig(profile="paper" if profile.actions.profile == "paper"
-                                     else profile.actions.profile, seed=seed))  # fmt: skip
+    sim = Simulator(world, SimConfig(actions=profile.actions.name, seed=seed))
     cycle = DecisionCycle(profile, seed=seed, walls=world.walls if true_walls else None)
     mission = Mission(targets, cycle, run=run,
                       model=lambda: (keeper.index, keeper.model.revision))  # fmt: skip

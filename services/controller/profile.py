@@ -3,27 +3,40 @@
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, replace
+import typing
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from typing import Any, Literal
 
-from common.actions import ActionTable, action_table
-from services.controller.tier2.params import Tier2Params, parse_tier2
+import msgspec
+
+from common.actions import ActionSet, action_set
+from services.controller.tier2.params import Tier2Error, Tier2Params, parse_tier2
 
 PROFILES = ("paper", "spec", "head", "plan")
 
 
-@dataclass(frozen=True)
-class AvoidWallsParams:
+CommonsenseName = Literal["BigStep", "ElbowRoom", "Explorer", "GoAround", "Greedy"]
+SpatialName = Literal["Access", "Convey", "Enter", "Exit", "Trailer", "Unlikely"]
+
+
+class ProfileError(ValueError):
+    """A controller profile that cannot be used; the message names the field."""
+
+
+class _Table(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """A profile table: a key it does not know is refused, never ignored."""
+
+
+class AvoidWallsParams(_Table, frozen=True):
     epsilon: float
     sweep: float
     range: Literal["corridor", "free5"]
     side_guard: bool = False
 
 
-@dataclass(frozen=True)
-class VictoryParams:
+class VictoryParams(_Table, frozen=True):
     visibility: Literal["epsilon", "access"]
     visibility_epsilon: float
     access_limit: float
@@ -39,10 +52,43 @@ class VictoryParams:
     reachable_heading_check: bool = False
 
 
+class TrailerParams(_Table, frozen=True):
+    #: How near a trail marker the robot's view must pass for Trailer to count it as
+    #: visible (m): the original's canSeePoint epsilon.
+    visible_epsilon: float = 0.05
+
+
+class _ExplorerTable(_Table, frozen=True):
+    memory: Literal["pose_change", "decision", "unique"]
+
+
+class _AdvisorTable(_Table, frozen=True):
+    commonsense: tuple[CommonsenseName, ...]
+    spatial: tuple[SpatialName, ...]
+
+
+class _ProfileFile(_Table, frozen=True):
+    """A profile file as written (`services/controller/profiles/*.toml`)."""
+
+    name: str
+    action_set: str
+    decision_limit: int
+    target_radius: float
+    robot_radius: float
+    buffer_for_robot: float
+    max_laser_range: float
+    avoid_walls: AvoidWallsParams
+    victory: VictoryParams
+    explorer: _ExplorerTable
+    advisors: _AdvisorTable
+    trailer: TrailerParams = TrailerParams()
+    tier2: Any = None
+
+
 @dataclass(frozen=True)
 class ControllerProfile:
     name: str
-    actions: ActionTable
+    actions: ActionSet
     decision_limit: int
     target_radius: float
     robot_radius: float
@@ -53,6 +99,7 @@ class ControllerProfile:
     explorer_memory: Literal["pose_change", "decision", "unique"]
     commonsense: tuple[str, ...]
     spatial: tuple[str, ...]
+    trailer: TrailerParams = field(default_factory=TrailerParams)
     #: SemaFORR's deliberative tier 2 (the `plan` profile); None: the paper's two tiers.
     tier2: Tier2Params | None = None
 
@@ -75,21 +122,72 @@ class ControllerProfile:
 
 
 def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
+    """A profile from its parsed TOML; an unknown key, a missing one or a wrong type is
+    refused with its dotted name (e.g. "explorer.memory: Expected one of ...")."""
+    try:
+        f = msgspec.convert(data, _ProfileFile)
+    except msgspec.ValidationError as e:
+        raise ProfileError(_dotted(str(e))) from None
+    if f.decision_limit < 1:
+        raise ProfileError(f"decision_limit: {f.decision_limit} must be 1 or more")
+    for name in ("target_radius", "robot_radius", "max_laser_range"):
+        if not getattr(f, name) > 0:
+            raise ProfileError(f"{name}: {getattr(f, name)} must be > 0")
+    try:
+        actions = action_set(f.action_set)
+    except KeyError as e:
+        raise ProfileError(f"action_set: {e.args[0]}") from None
+    try:
+        tier2 = parse_tier2(f.tier2) if f.tier2 is not None else None
+    except Tier2Error as e:
+        raise ProfileError(str(e)) from None
     return ControllerProfile(
-        name=data["name"],
-        actions=action_table(data["action_table"]),
-        decision_limit=int(data["decision_limit"]),
-        target_radius=float(data["target_radius"]),
-        robot_radius=float(data["robot_radius"]),
-        buffer_for_robot=float(data["buffer_for_robot"]),
-        max_laser_range=float(data["max_laser_range"]),
-        avoid_walls=AvoidWallsParams(**data["avoid_walls"]),
-        victory=VictoryParams(**data["victory"]),
-        explorer_memory=data["explorer"]["memory"],
-        commonsense=tuple(data["advisors"]["commonsense"]),
-        spatial=tuple(data["advisors"]["spatial"]),
-        tier2=parse_tier2(data["tier2"]) if "tier2" in data else None,
-    )
+        name=f.name, actions=actions, decision_limit=f.decision_limit,
+        target_radius=f.target_radius, robot_radius=f.robot_radius,
+        buffer_for_robot=f.buffer_for_robot, max_laser_range=f.max_laser_range,
+        avoid_walls=f.avoid_walls, victory=f.victory, explorer_memory=f.explorer.memory,
+        commonsense=f.advisors.commonsense, spatial=f.advisors.spatial, trailer=f.trailer,
+        tier2=tier2,
+    )  # fmt: skip
+
+
+def _dotted(message: str) -> str:
+    """msgspec's "... - at `$.victory.rule`" as "victory.rule: ...", with the choices of a
+    field that takes one of several words."""
+    text, sep, where = message.rpartition(" - at `")
+    if not sep:
+        text, where = message, "$`"
+    path = where.rstrip("`").removeprefix("$").removeprefix(".")
+    parts = path.replace("[", ".").replace("]", "").split(".") if path else []
+    field = ".".join(parts)
+    prefix = f"{field}: " if field else ""
+    unknown = "Object contains unknown field `"
+    if text.startswith(unknown):
+        return f"{prefix}unknown key {text[len(unknown) :].rstrip('`')!r}"
+    missing = "Object missing required field `"
+    if text.startswith(missing):
+        return f"{'.'.join([*parts, text[len(missing) :].rstrip('`')])}: missing"
+    if text.startswith("Invalid enum value "):
+        choices = _choices(parts)
+        known = f"; one of {', '.join(choices)}" if choices else ""
+        return f"{prefix}{text.removeprefix('Invalid enum value ')} is not a choice{known}"
+    return f"{prefix}{text}"
+
+
+def _choices(parts: list[str]) -> tuple[str, ...]:
+    """The words a Literal field at this path of a profile file allows."""
+    hint: Any = _ProfileFile
+    for part in parts:
+        if part.isdigit():
+            args = typing.get_args(hint)
+            hint = args[0] if args else hint
+            continue
+        if not (isinstance(hint, type) and issubclass(hint, msgspec.Struct)):
+            return ()
+        hint = typing.get_type_hints(hint).get(part)
+    if typing.get_origin(hint) is Literal:
+        return tuple(str(a) for a in typing.get_args(hint))
+    return ()
 
 
 @cache

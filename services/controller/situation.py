@@ -10,7 +10,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from common.actions import ActionTable, parse_action
+from common.actions import ActionSet, parse_action
 from services.controller.perception import Scan
 
 FloatArray = npt.NDArray[np.float64]
@@ -37,7 +37,7 @@ class Situation:
 
 
 def expected_positions(
-    scan: Scan, candidates: tuple[str, ...], table: ActionTable
+    scan: Scan, candidates: tuple[str, ...], table: ActionSet
 ) -> tuple[FloatArray, FloatArray, npt.NDArray[np.int64]]:
     """p(a) for each candidate: a move stops at the obstacle ahead; a turn looks ahead
     along its new heading by the free range there, at most the second-longest move."""

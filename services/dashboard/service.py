@@ -22,7 +22,7 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from common.actions import action_table
+from common.actions import action_set
 from common.clients.controller import ControllerClient
 from common.exit_codes import FAILED, IN_USE, NO_ROUTER, OK, USAGE
 from common.records import ExplainRequest, OccupancyGrid, Pose, SensorState, TaskEvent
@@ -137,7 +137,7 @@ def make_live() -> LiveView:
     names = profile.actions.names
     ing = {name: profile.ing(name) for name in names}
     base = {name: profile.base(name) for name in names}
-    return LiveView(words=ing, actions=action_words(action_table("paper"), ing, base))
+    return LiveView(words=ing, actions=action_words(action_set("paper"), ing, base))
 
 
 def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) -> int:

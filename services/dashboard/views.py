@@ -11,7 +11,7 @@ from typing import Any
 
 import msgspec
 
-from common.actions import ActionTable
+from common.actions import ActionSet
 from common.records import (
     Explanation,
     OccupancyGrid,
@@ -181,7 +181,7 @@ def occupancy_view(grid: OccupancyGrid) -> dict[str, Any] | None:
     }
 
 
-def action_words(table: ActionTable, ing: dict[str, str], base: dict[str, str]) -> dict[str, Any]:
+def action_words(table: ActionSet, ing: dict[str, str], base: dict[str, str]) -> dict[str, Any]:
     """Every action of a table with its kind, magnitude and words, so the page can draw an
     action and name it."""
     out: dict[str, Any] = {}

@@ -11,7 +11,7 @@ from typing import Any
 
 from common.records import Explanation
 from services.experiment.readability import coleman_liau
-from services.why.profile import Profile, load_profile
+from services.why.profile import WhyProfile, load_profile
 
 QUESTIONS = ("why", "confidence", "why_not")
 TIERS = ("tier1", "tier3")
@@ -23,7 +23,7 @@ def tier_of(e: Explanation) -> str:
     return "tier3" if e.tier == "tier3" and e.stats else "tier1"
 
 
-def _level(profile: Profile, name: str, value: float) -> str:
+def _level(profile: WhyProfile, name: str, value: float) -> str:
     """low / medium / high by the paper's intervals (Table 3); for G, low is disagreement."""
     if name == "G":
         return LEVELS[len(LEVELS) - 1 - min(profile.agreement.index(value), 2)]
@@ -37,7 +37,7 @@ def _level(profile: Profile, name: str, value: float) -> str:
 
 @dataclass
 class Aggregate:
-    profile: Profile = field(default_factory=load_profile)
+    profile: WhyProfile = field(default_factory=load_profile)
     decisions: Counter[str] = field(default_factory=Counter)
     explain_ms: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
     phrasings: dict[tuple[str, str], set[str]] = field(default_factory=lambda: defaultdict(set))

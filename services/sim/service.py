@@ -16,7 +16,7 @@ from collections.abc import Callable
 import msgspec
 
 from common.actions import Action as ActionRecord
-from common.actions import ActionNameError, parse_action
+from common.actions import ActionNameError, action_set_names, parse_action
 from common.exit_codes import USAGE
 from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
@@ -38,7 +38,10 @@ log = logging.getLogger("whynav.sim")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file or shipped world name (default: office)")
     add_zenoh_arguments(parser, service=True)
-    parser.add_argument("--profile", default="paper", help="action table: paper or semaforr-2021")
+    parser.add_argument(
+        "--actions", default="paper", choices=action_set_names(),
+        help="the robot's action set (default: %(default)s)",
+    )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="seed of the sensor and motion noise")
     parser.add_argument(
         "--range-noise",
@@ -200,7 +203,7 @@ def main(args: argparse.Namespace) -> int:
         log.error("--speed must be a positive factor (1 = real time)")
         return USAGE
     config = SimConfig(
-        profile=args.profile, time_step=args.time_step, range_noise=args.range_noise,
+        actions=args.actions, time_step=args.time_step, range_noise=args.range_noise,
         motion_noise=args.motion_noise, turn_noise=args.turn_noise, seed=args.seed,
     )  # fmt: skip
     return serve(Simulator(world, config), ZenohOptions.from_args(args), speed=speed)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common.actions import Action, ActionTable, action_table
+from common.actions import Action, ActionSet, action_set
 from common.records import ActResult, LaserGeometry, Pose, SensorState
 from common.validation import RecordError
 from services.sim.body import Body, Motion
@@ -23,7 +23,8 @@ from services.sim.world import ROBOT_RADIUS, World, point_segment_distances
 class SimConfig:
     """Physics, sensor and noise settings. Noise is off by default."""
 
-    profile: str = "paper"
+    #: The action set the robot has (common/data/action_sets.toml).
+    actions: str = "paper"
     time_step: float = 0.05
     max_speed: float = 1.0
     turn_rate: float = 1.5
@@ -40,7 +41,7 @@ class SimConfig:
 class Simulator:
     def __init__(self, world: World, config: SimConfig | None = None) -> None:
         self.config = config or SimConfig()
-        self.table: ActionTable = action_table(self.config.profile)
+        self.table: ActionSet = action_set(self.config.actions)
         self.spec = LaserSpec()
         self._resets = 0
         self.seq = -1
@@ -76,7 +77,7 @@ class Simulator:
         return self._state
 
     def act(self, action: Action) -> ActResult:
-        """Execute one action; an action the profile does not have moves nothing."""
+        """Execute one action; an action the action set does not have moves nothing."""
         magnitude = self._magnitude(action)
         motion = self._execute(action, magnitude)
         self.time += motion.duration
@@ -140,7 +141,7 @@ class Simulator:
             if not 1 <= action.index <= len(values):
                 raise RecordError(
                     "unknown_action",
-                    f"action: {action.name!r} is not an action of the {table.profile} profile "
+                    f"action: {action.name!r} is not an action of the {table.name} action set "
                     f"(index 1..{len(values)})",
                     "action",
                 )
@@ -154,15 +155,15 @@ class Simulator:
             if m > max(values) + 1e-9:
                 raise RecordError(
                     "bad_magnitude",
-                    f"magnitude: {m} m is beyond the longest move of the {table.profile} "
-                    f"profile ({max(values)} m)",
+                    f"magnitude: {m} m is beyond the longest move of the {table.name} "
+                    f"action set ({max(values)} m)",
                     "magnitude",
                 )
             return m
         if not any(abs(m - v) <= 1e-6 for v in values):
             raise RecordError(
                 "bad_magnitude",
-                f"magnitude: {m} rad is not a turn of the {table.profile} profile "
+                f"magnitude: {m} rad is not a turn of the {table.name} action set "
                 f"({', '.join(str(v) for v in values)})",
                 "magnitude",
             )

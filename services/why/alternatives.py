@@ -7,11 +7,11 @@ from common.actions import parse_action
 from common.records import DecisionRecord, WhyNotAnswer
 from common.validation import RecordError, offered_actions
 from services.why.explained import Explained
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 from services.why.waypoints import goal_name
 
 
-def resolve_alternative(text: str, profile: Profile) -> str:
+def resolve_alternative(text: str, profile: WhyProfile) -> str:
     """An alternative named by action ("left:2") or phrase ("bear left", "bearing left")."""
     name = profile.resolve_action(text)
     if name is None:
@@ -28,7 +28,7 @@ def resolve_alternative(text: str, profile: Profile) -> str:
 
 
 def why_not_one(
-    record: DecisionRecord, explained: Explained, profile: Profile, alternative: str
+    record: DecisionRecord, explained: Explained, profile: WhyProfile, alternative: str
 ) -> WhyNotAnswer:
     """The answer to "Why not <alternative>?", also for an action this decision did not offer."""
     name = resolve_alternative(alternative, profile)

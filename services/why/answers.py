@@ -12,7 +12,7 @@ from common.validation import validate_record
 from services.why.alternatives import resolve_alternative, why_not_one
 from services.why.explained import Explained
 from services.why.only_pause import only_pause
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 from services.why.record_checks import check_advisors, check_tier, is_only_pause
 from services.why.tier_one import tier_one
 from services.why.tier_three import tier_three
@@ -20,7 +20,9 @@ from services.why.tier_three import tier_three
 __all__ = ["Explained", "explain", "resolve_alternative", "why_not_one"]
 
 
-def explain(record: DecisionRecord, profile: Profile, *, hypothetical: bool = False) -> Explained:
+def explain(
+    record: DecisionRecord, profile: WhyProfile, *, hypothetical: bool = False
+) -> Explained:
     """Every answer to one decision. Raises RecordError (naming the field) for a bad record.
 
     `hypothetical` words a tier-3 answer as "I would ..." (the what-if question).

@@ -9,7 +9,7 @@ from typing import Any
 
 from common.actions import parse_action
 from common.records import WhyNotAnswer
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ def action_order(name: str) -> tuple[int, int]:
     return parse_action(name).order
 
 
-def vetoed_line(profile: Profile, action: str, vetoer: str) -> WhyNotAnswer | None:
+def vetoed_line(profile: WhyProfile, action: str, vetoer: str) -> WhyNotAnswer | None:
     """ "I decided not to <action> because <the vetoer's reason>."; None if it has none."""
     reason = profile.veto_reasons.get(vetoer)
     if reason is None:

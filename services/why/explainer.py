@@ -12,7 +12,7 @@ from common.records import Answers, DecisionRecord, Explanation, canonical_quest
 from common.validation import RecordError
 from services.why.answers import Explained, explain, why_not_one
 from services.why.plan_answers import plan_answer
-from services.why.profile import PROFILES, Profile, load_profile
+from services.why.profile import PROFILES, WhyProfile, load_profile
 from services.why.route import route_answer
 
 #: The questions `whynav explain` answers (what_if needs a controller: the Why service).
@@ -22,7 +22,7 @@ OFFLINE_QUESTIONS = ("why", "why_not", "confidence", "all", "plan", "route")
 PLAN_QUESTIONS = ("plan", "route")
 
 
-def profile_named(name: str) -> Profile:
+def profile_named(name: str) -> WhyProfile:
     try:
         return load_profile(name)
     except KeyError:
@@ -48,7 +48,7 @@ def check_question(question: str, allowed: tuple[str, ...] = OFFLINE_QUESTIONS) 
 def answers_for(
     record: DecisionRecord,
     explained: Explained,
-    profile: Profile,
+    profile: WhyProfile,
     question: str,
     alternative: str | None,
 ) -> Answers:
@@ -67,7 +67,7 @@ def answers_for(
 
 
 def plan_question(
-    record: DecisionRecord, explained: Explained, profile: Profile, question: str
+    record: DecisionRecord, explained: Explained, profile: WhyProfile, question: str
 ) -> tuple[Explained, Answers]:
     """The answer to `plan` or `route`, with the statistics it came from in place of the
     decision's. Raises RecordError naming `plan` (or `pose`, `target`) when it cannot."""
@@ -79,7 +79,7 @@ def plan_question(
 
 
 def answer(
-    record: DecisionRecord, profile: Profile, question: str, alternative: str | None
+    record: DecisionRecord, profile: WhyProfile, question: str, alternative: str | None
 ) -> tuple[Explained, Answers]:
     """Validate and explain the record, and pick the answers to the question."""
     explained = explain(record, profile)

@@ -5,12 +5,12 @@ from __future__ import annotations
 from common.actions import parse_action
 from common.records import DecisionRecord
 from services.why.explained import Explained, action_order, vetoed_line
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 
 _AVOID_WALLS = frozenset({"AvoidWalls", "AvoidObstacles"})
 
 
-def only_pause(record: DecisionRecord, profile: Profile) -> Explained:
+def only_pause(record: DecisionRecord, profile: WhyProfile) -> Explained:
     walls_only = all(
         parse_action(name).kind == "forward" and vetoer in _AVOID_WALLS
         for name, vetoer in record.vetoes.items()

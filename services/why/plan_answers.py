@@ -12,7 +12,7 @@ from services.why.plan_contrast import ContrastWording, contrast_answer
 from services.why.plan_original import WhyPlanWording, why_plan_answer
 
 if TYPE_CHECKING:
-    from services.why.profile import Profile
+    from services.why.profile import WhyProfile
 
 PlanWording = ContrastWording | WhyPlanWording
 STYLES = ("contrast", "why_plan")
@@ -27,7 +27,7 @@ def parse_plan_wording(data: dict[str, Any]) -> PlanWording:
     raise ValueError(f"plan.style: {style!r}; expected one of {', '.join(STYLES)}")
 
 
-def plan_answer(record: DecisionRecord, profile: Profile) -> tuple[PlanAnswer, dict[str, Any]]:
+def plan_answer(record: DecisionRecord, profile: WhyProfile) -> tuple[PlanAnswer, dict[str, Any]]:
     """Why this route, with the numbers it was worded from. Raises RecordError naming `plan`
     for a decision that followed no plan (and, semaforr-2021, a raw cost it lacks)."""
     plan = record.plan

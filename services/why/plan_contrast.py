@@ -19,7 +19,7 @@ from services.why.phrase_table import PhraseTable
 from services.why.wording import join_list
 
 if TYPE_CHECKING:
-    from services.why.profile import Profile
+    from services.why.profile import WhyProfile
 
 #: The bands a score difference falls in (the phrases of `score_difference`).
 BANDS = ("much_worse", "worse", "same", "better", "much_better")
@@ -145,7 +145,7 @@ def _sides(
     return mine, theirs
 
 
-def contrast_answer(plan: Plan, profile: Profile) -> tuple[PlanAnswer, dict[str, Any]]:
+def contrast_answer(plan: Plan, profile: WhyProfile) -> tuple[PlanAnswer, dict[str, Any]]:
     wording = profile.plan
     assert isinstance(wording, ContrastWording)
     t = wording.templates

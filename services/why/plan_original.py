@@ -17,7 +17,7 @@ from common.validation import RecordError
 from services.why.phrase_table import PhraseTable
 
 if TYPE_CHECKING:
-    from services.why.profile import Profile
+    from services.why.profile import WhyProfile
 
 #: Differences closer to 0 than this count as equal (floating-point costs of one route).
 _EQUAL = 1e-9
@@ -126,7 +126,7 @@ def _differences(plan: Plan) -> tuple[float, float]:
     return dc, plan.length - plan.alternative_length
 
 
-def why_plan_answer(plan: Plan, profile: Profile) -> tuple[PlanAnswer, dict[str, Any]]:
+def why_plan_answer(plan: Plan, profile: WhyProfile) -> tuple[PlanAnswer, dict[str, Any]]:
     wording = profile.plan
     assert isinstance(wording, WhyPlanWording)
     t = wording.templates

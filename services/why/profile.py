@@ -15,7 +15,7 @@ from typing import Any, Literal
 
 import msgspec
 
-from common.actions import ActionTable, action_table
+from common.actions import ActionSet, action_set
 from services.why.phrase_table import PhraseTable
 from services.why.plan_answers import PlanWording, parse_plan_wording
 from services.why.route import RouteWording
@@ -59,7 +59,7 @@ class Switches(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     mention: Literal["every", "strongest"]
     serial_comma_why: bool
     serial_comma_why_not: bool
-    tier1_alternatives: Literal["candidates", "action_table"]
+    tier1_alternatives: Literal["candidates", "action_set"]
     original_tier_codes: bool
     plan_substitution: bool
     only_pause: Literal["all_but_pause_vetoed", "every_move_and_turn_vetoed"]
@@ -127,7 +127,7 @@ class ProfileFile(_Strict):
     """The layout of a profile's TOML file, checked as it is read."""
 
     name: str
-    action_table: str
+    action_set: str
     switches: Switches
     thresholds: _Thresholds
     templates: _Templates
@@ -149,11 +149,11 @@ class ProfileError(ValueError):
 
 
 @dataclass(frozen=True)
-class Profile:
+class WhyProfile:
     """Everything Why needs to word a decision one way."""
 
     name: str
-    actions: ActionTable
+    actions: ActionSet
     switches: Switches
     t_support: PhraseTable
     mention_band: tuple[float, float]
@@ -227,7 +227,7 @@ def phrase_key(text: str) -> str:
 
 
 def _build_lookup(
-    actions: ActionTable, phrases: dict[str, tuple[str, str]], synonyms: dict[str, str]
+    actions: ActionSet, phrases: dict[str, tuple[str, str]], synonyms: dict[str, str]
 ) -> dict[str, str]:
     lookup: dict[str, str] = {}
     for name in actions.names:
@@ -256,21 +256,21 @@ def _table(pairs: list[tuple[float, str]]) -> PhraseTable:
     return PhraseTable.from_pairs([[bound, phrase] for bound, phrase in pairs])
 
 
-def parse_profile(data: dict[str, Any]) -> Profile:
-    """Build a Profile from the parsed TOML: every key checked (an unknown one, a missing
+def parse_profile(data: dict[str, Any]) -> WhyProfile:
+    """Build a WhyProfile from the parsed TOML: every key checked (an unknown one, a missing
     one or a wrong type is a ProfileError naming it), and every action given its phrases."""
     try:
         f = msgspec.convert(data, ProfileFile)
     except msgspec.ValidationError as e:
         raise ProfileError(f"profile {data.get('name', '?')}: {e}") from None
-    actions = action_table(f.action_table)
+    actions = action_set(f.action_set)
     th = f.thresholds
     phrases = {str(k): (v[0], v[1]) for k, v in f.actions.items()}
     missing = [name for name in actions.names if name not in phrases]
     if missing:
         raise ProfileError(f"profile {f.name}: no phrases for {', '.join(missing)}")
     low, high = th.mention_band
-    return Profile(
+    return WhyProfile(
         name=f.name,
         actions=actions,
         switches=f.switches,
@@ -297,7 +297,7 @@ def parse_profile(data: dict[str, Any]) -> Profile:
 
 
 @cache
-def load_profile(name: str = DEFAULT_PROFILE) -> Profile:
+def load_profile(name: str = DEFAULT_PROFILE) -> WhyProfile:
     """A shipped profile by name (`services/why/profiles/<name>.toml`)."""
     if name not in PROFILES:
         raise KeyError(name)
@@ -305,6 +305,6 @@ def load_profile(name: str = DEFAULT_PROFILE) -> Profile:
     return parse_profile(tomllib.loads(text))
 
 
-def with_switches(profile: Profile, **changes: bool | str) -> Profile:
+def with_switches(profile: WhyProfile, **changes: bool | str) -> WhyProfile:
     """A copy of a profile with some switches changed (e.g. the original's defects on)."""
     return replace(profile, switches=msgspec.structs.replace(profile.switches, **changes))

@@ -7,10 +7,10 @@ from __future__ import annotations
 from common.actions import PAUSE, parse_action
 from common.records import DecisionRecord
 from common.validation import RecordError, only_pause_left
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 
 
-def check_advisors(record: DecisionRecord, profile: Profile) -> None:
+def check_advisors(record: DecisionRecord, profile: WhyProfile) -> None:
     if profile.switches.empty_rationale_for_unknown:
         return
     for advisor in record.comments:
@@ -24,7 +24,7 @@ def check_advisors(record: DecisionRecord, profile: Profile) -> None:
             )
 
 
-def check_tier(tier: str, profile: Profile) -> None:
+def check_tier(tier: str, profile: WhyProfile) -> None:
     if tier not in ("victory", "enforcer", "tier3") and not profile.switches.original_tier_codes:
         raise RecordError(
             "unknown_tier",
@@ -34,7 +34,7 @@ def check_tier(tier: str, profile: Profile) -> None:
         )
 
 
-def is_only_pause(record: DecisionRecord, tier: str, profile: Profile) -> bool:
+def is_only_pause(record: DecisionRecord, tier: str, profile: WhyProfile) -> bool:
     if tier != "tier3" or record.chosen != PAUSE:
         return False
     if not any(record.comments.values()):

@@ -20,7 +20,7 @@ from services.why.phrase_table import PhraseTable
 from services.why.wording import join_list
 
 if TYPE_CHECKING:
-    from services.why.profile import Profile
+    from services.why.profile import WhyProfile
 
 Point = tuple[float, float]
 _SECTOR = math.pi / 4
@@ -256,7 +256,7 @@ def _required(record: DecisionRecord) -> tuple[Plan, tuple[float, float, float],
 
 
 def route_answer(
-    record: DecisionRecord, profile: Profile
+    record: DecisionRecord, profile: WhyProfile
 ) -> tuple[str, str | None, dict[str, Any]]:
     """Our route (and, where the profile words it, the alternative's) with its legs as stats.
 

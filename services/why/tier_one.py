@@ -7,14 +7,14 @@ from common.actions import PAUSE
 from common.records import DecisionRecord, WhyNotAnswer
 from common.validation import RecordError, offered_actions
 from services.why.explained import Explained, action_order, vetoed_line
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 from services.why.waypoints import goal_name
 
 #: Tiers whose why-not answers ignore vetoes: the mandate came before any veto.
 _VETOES_IGNORED = frozenset({"victory", "1.7", "1.8"})
 
 
-def _tier_one_alternatives(record: DecisionRecord, profile: Profile) -> list[str]:
+def _tier_one_alternatives(record: DecisionRecord, profile: WhyProfile) -> list[str]:
     if profile.switches.tier1_alternatives == "candidates":
         names = sorted(offered_actions(record), key=action_order)
     else:
@@ -24,7 +24,7 @@ def _tier_one_alternatives(record: DecisionRecord, profile: Profile) -> list[str
     return [n for n in names if n != record.chosen]
 
 
-def tier_one(record: DecisionRecord, tier: str, profile: Profile) -> Explained:
+def tier_one(record: DecisionRecord, tier: str, profile: WhyProfile) -> Explained:
     texts = profile.tier1.get(tier)
     if texts is None:
         raise RecordError(

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from common.records import DecisionRecord, WhyNotAnswer
 from services.why.explained import Explained, action_order, vetoed_line
-from services.why.profile import Profile
+from services.why.profile import WhyProfile
 from services.why.stats import TierThreeStats, tier_three_stats
 from services.why.waypoints import current_waypoint
 from services.why.wording import join_list, join_list_dropping_second_to_last
@@ -25,7 +25,9 @@ class Comparison:
     deltas: dict[str, float]
 
 
-def _rationale_texts(profile: Profile, advisor: str, waypoint: str | None) -> tuple[str, str, str]:
+def _rationale_texts(
+    profile: WhyProfile, advisor: str, waypoint: str | None
+) -> tuple[str, str, str]:
     """The advisor's support, opposition and why-not texts; `waypoint` names the waypoint the
     decision heads for (None: the target), which the texts that speak of the target take."""
     r = profile.rationale(advisor)
@@ -35,14 +37,18 @@ def _rationale_texts(profile: Profile, advisor: str, waypoint: str | None) -> tu
     return (r.support, r.opposition, r.why_not)
 
 
-def _heading_for(record: DecisionRecord, profile: Profile) -> str | None:
+def _heading_for(record: DecisionRecord, profile: WhyProfile) -> str | None:
     """The name of the waypoint a tier-3 decision steers toward, None when it is the target."""
     waypoint = current_waypoint(record)
     return None if waypoint is None else profile.waypoints.name(waypoint)
 
 
 def _why_sentence(
-    stats: TierThreeStats, profile: Profile, action: str, hypothetical: bool, waypoint: str | None
+    stats: TierThreeStats,
+    profile: WhyProfile,
+    action: str,
+    hypothetical: bool,
+    waypoint: str | None,
 ) -> str:
     low, high = profile.mention_band
     table = profile.t_support
@@ -87,7 +93,7 @@ def _why_sentence(
 def _strongest_side(
     members: list[tuple[int, str, str]],
     strongest: Callable[..., int],
-    profile: Profile,
+    profile: WhyProfile,
     opposing: bool,
 ) -> str:
     """The original's side: only the strongest bucket; its first member says the phrase,
@@ -104,7 +110,7 @@ def _strongest_side(
     return join_list(items, profile.switches.serial_comma_why)
 
 
-def _confidence_sentence(stats: TierThreeStats, profile: Profile) -> str:
+def _confidence_sentence(stats: TierThreeStats, profile: WhyProfile) -> str:
     n_g = len(profile.agreement.bounds)
     g = (n_g - 1) - profile.agreement.index(stats.agreement)
     o = profile.overall_support.index(stats.overall_support)
@@ -132,7 +138,7 @@ def _confidence_sentence(stats: TierThreeStats, profile: Profile) -> str:
     return t[key].format(**words)
 
 
-def _vetoed_lines(record: DecisionRecord, profile: Profile) -> list[WhyNotAnswer]:
+def _vetoed_lines(record: DecisionRecord, profile: WhyProfile) -> list[WhyNotAnswer]:
     lines = []
     for action in sorted(record.vetoes, key=action_order):
         line = vetoed_line(profile, action, record.vetoes[action])
@@ -141,7 +147,9 @@ def _vetoed_lines(record: DecisionRecord, profile: Profile) -> list[WhyNotAnswer
     return lines
 
 
-def _comparisons(stats: TierThreeStats, profile: Profile, waypoint: str | None) -> list[Comparison]:
+def _comparisons(
+    stats: TierThreeStats, profile: WhyProfile, waypoint: str | None
+) -> list[Comparison]:
     """The chosen action against every other candidate, in listing order."""
     k = stats.chosen
     t_k = stats.t_support
@@ -186,13 +194,13 @@ def _comparisons(stats: TierThreeStats, profile: Profile, waypoint: str | None) 
     return out
 
 
-def _substitute_plan(text: str, record: DecisionRecord, profile: Profile) -> str:
+def _substitute_plan(text: str, record: DecisionRecord, profile: WhyProfile) -> str:
     if record.plan_active and profile.switches.plan_substitution:
         return text.replace("target", "waypoint")
     return text
 
 
-def tier_three(record: DecisionRecord, profile: Profile, hypothetical: bool) -> Explained:
+def tier_three(record: DecisionRecord, profile: WhyProfile, hypothetical: bool) -> Explained:
     """The answers to a decision of the vote (`hypothetical`: what the robot would do)."""
     stats = tier_three_stats(record.comments, record.chosen, action_order, profile.switches.spread)
     waypoint = _heading_for(record, profile)

@@ -8,11 +8,11 @@ from typing import Any
 
 import pytest
 
-from common.actions import action_table
+from common.actions import action_set
 from common.records import normalize_tier
 from common.validation import RecordError, decode_record_json, validate_record
 
-PAPER = action_table("paper")
+PAPER = action_set("paper")
 
 
 def valid_plan() -> dict[str, Any]:

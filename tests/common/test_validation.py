@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from common.actions import action_table
+from common.actions import action_set
 from common.validation import (
     RecordError,
     decode_record_json,
@@ -15,7 +15,7 @@ from common.validation import (
     validate_record,
 )
 
-PAPER = action_table("paper")
+PAPER = action_set("paper")
 
 
 def valid() -> dict[str, Any]:

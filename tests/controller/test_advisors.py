@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from common.actions import action_table
+from common.actions import action_set
 from services.controller.advisors.commonsense import BigStep, ElbowRoom, Explorer, GoAround, Greedy
 from services.controller.situation import Situation, expected_positions
 from tests.controller.scenes import SPEC, box, scan_in
 
-TABLE = action_table("paper")
+TABLE = action_set("paper")
 WALLS = box(10, 10)
 
 

@@ -71,6 +71,9 @@ def test_the_wait_for_a_new_revision_is_bounded(shell: tuple[Shell, zenoh.Sessio
         served.set()
 
     threading.Thread(target=learner, daemon=True).start()
+    deadline = time.monotonic() + 10  # the token reaches the controller's session first
+    while not controller.alive("spatial_model"):
+        assert time.monotonic() < deadline, "the learner's liveliness token never arrived"
     feed.await_next()
     assert served.wait(5) and feed.current()[1] == 7
     token.undeclare()

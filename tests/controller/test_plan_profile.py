@@ -6,19 +6,22 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import replace
 from importlib import resources
 from typing import Any
 
 import msgspec
 import pytest
 
-from common.actions import action_table, parse_action
+from common.actions import action_set, parse_action
 from common.records import DecisionRecord
 from common.validation import validate_record
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
-from services.controller.profile import load_controller_profile, parse_controller_profile
+from services.controller.profile import (
+    ProfileError,
+    load_controller_profile,
+    parse_controller_profile,
+)
 from services.controller.tier1 import Geometry, victory
 from services.controller.tier2.params import Tier2Error, Tier2Params, with_overrides
 from services.sim.simulator import Simulator
@@ -44,7 +47,7 @@ def test_plan_profile_parses_into_typed_fields() -> None:
                  "buffer_for_robot"):  # fmt: skip
         assert getattr(plan, name) == getattr(paper, name), name
     # Victory is the paper's, with one more reason to abstain (its own test below)
-    assert replace(plan.victory, reachable_heading_check=False) == paper.victory
+    assert msgspec.structs.replace(plan.victory, reachable_heading_check=False) == paper.victory
     assert plan.victory.reachable_heading_check and not paper.victory.reachable_heading_check
 
 
@@ -84,7 +87,7 @@ def test_every_tier2_key_of_the_profile_is_written_out() -> None:
 def test_bad_tier2_sections_are_refused_naming_the_field(change: Any, message: str) -> None:
     data = plan_data()
     change(data["tier2"])
-    with pytest.raises(Tier2Error, match=message.replace("(", r"\(")):
+    with pytest.raises(ProfileError, match=message.replace("(", r"\(")):
         parse_controller_profile(data)
 
 
@@ -120,7 +123,7 @@ def test_the_paper_profile_builds_no_tier_two_and_its_records_carry_no_plan() ->
 
 def test_plan_records_carry_a_valid_plan() -> None:
     records = run("plan", 80)
-    table = action_table("paper")
+    table = action_set("paper")
     plans = [r.plan for r in records if r.plan is not None]
     assert len(plans) == len(records)  # a plan from the first decision on
     assert plans[0].replanned and plans[0].reason == "new_target" and plans[0].id == 1

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from common.actions import action_table
+from common.actions import action_set
 from common.records import Door, Exit, Marker, Region, SpatialModel, Trail
 from services.controller.advisors.spatial import (
     Access,
@@ -23,7 +23,7 @@ from services.sim.laser import LaserSpec
 from services.spatial_model.queries import ModelIndex
 from tests.controller.scenes import box, scan_in
 
-TABLE = action_table("paper")
+TABLE = action_set("paper")
 WALLS = box(30, 10)
 
 # Region 0 holds the robot; 1 (east) holds the target; 2 (west) is a dead end.

@@ -4,6 +4,7 @@ falls behind costs bounded memory and gets the newest, never blocking anyone."""
 from __future__ import annotations
 
 import msgspec
+import pytest
 
 from common.records import (
     Answers,
@@ -19,7 +20,7 @@ from common.records import (
 from services.dashboard.intake import Intake
 from services.dashboard.live import Limits, LiveView
 from services.dashboard.mailbox import Mailbox
-from services.dashboard.views import DecisionView, ModelView
+from services.dashboard.views import MAX_GRID_CELLS, DecisionView, ModelView
 from services.sim.world import default_world
 
 
@@ -143,8 +144,13 @@ def test_the_occupancy_grid_is_sent_when_its_revision_changes_and_its_absence_is
     assert message["type"] == "occupancy" and message["occupancy"]["cells"] == "AAECAQ=="
     live.on_occupancy(grid)
     assert live.take(page) == []  # type: ignore[arg-type]
-    live.on_occupancy(msgspec.structs.replace(grid, cells=b"\x00", revision=2))  # inconsistent
+    huge = MAX_GRID_CELLS + 1  # too large to send: the page hears that there is none
+    live.on_occupancy(msgspec.structs.replace(grid, width=huge, height=1, cells=bytes(huge),
+                                              revision=2))  # fmt: skip
     assert live.take(page)[0]["occupancy"] is None  # type: ignore[arg-type]
+    torn = {**msgspec.to_builtins(grid), "cells": b"\x00"}  # a grid that lies about its size
+    with pytest.raises(msgspec.ValidationError, match=r"cells: 1 bytes for a 2 x 2 grid"):
+        msgspec.msgpack.decode(msgspec.msgpack.encode(torn), type=OccupancyGrid)
 
 
 def test_the_path_from_the_log_goes_before_what_was_heard_live() -> None:

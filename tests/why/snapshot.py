@@ -17,7 +17,7 @@ import msgspec
 
 from common.records import DecisionRecord
 from services.why.answers import explain, why_not_one
-from services.why.profile import PROFILES, Profile, load_profile
+from services.why.profile import PROFILES, WhyProfile, load_profile
 
 SEED = 20240917
 COUNT = 160
@@ -31,7 +31,7 @@ _ADVISORS = {
 }  # fmt: skip
 
 
-def _tier(rng: random.Random, profile: Profile) -> str:
+def _tier(rng: random.Random, profile: WhyProfile) -> str:
     tiers = ["tier3"] * 6 + ["victory"]
     if profile.switches.original_tier_codes:
         tiers += ["1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8"]
@@ -42,7 +42,7 @@ def _strength(rng: random.Random) -> float:
     return float(rng.randint(0, 10)) if rng.random() < 0.6 else round(rng.uniform(0, 10), 3)
 
 
-def make_record(rng: random.Random, profile: Profile, decision: int) -> DecisionRecord:
+def make_record(rng: random.Random, profile: WhyProfile, decision: int) -> DecisionRecord:
     table = profile.actions
     mode = sorted(rng.choice([table.move_set, table.turn_set]))
     offered = rng.sample(mode, rng.randint(1, len(mode)))
@@ -74,7 +74,7 @@ def make_record(rng: random.Random, profile: Profile, decision: int) -> Decision
     )
 
 
-def answers_of(record: DecisionRecord, profile: Profile, asked: list[str]) -> dict[str, Any]:
+def answers_of(record: DecisionRecord, profile: WhyProfile, asked: list[str]) -> dict[str, Any]:
     explained = explain(record, profile)
     hypothetical = explain(record, profile, hypothetical=True)
     return {

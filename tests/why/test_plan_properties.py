@@ -15,7 +15,7 @@ from common.records import DecisionRecord, Plan, Waypoint
 from common.validation import validate_record
 from services.why.answers import explain
 from services.why.explainer import answer
-from services.why.profile import PROFILES, Profile, parse_profile
+from services.why.profile import PROFILES, WhyProfile, parse_profile
 from tests.why.test_properties import records, well_formed
 
 PLANNERS = ["distance", "trails", "regions", "conveyors", "skeleton", "clearance", "novelty"]
@@ -60,7 +60,7 @@ def plans(draw: st.DrawFn) -> Plan:
 
 
 @st.composite
-def planned(draw: st.DrawFn) -> tuple[DecisionRecord, Profile]:
+def planned(draw: st.DrawFn) -> tuple[DecisionRecord, WhyProfile]:
     record, profile = draw(records())
     pose = (draw(COORDINATE), draw(COORDINATE), draw(st.floats(-7.0, 7.0)))
     target = draw(st.one_of(st.just((pose[0], pose[1])), st.tuples(COORDINATE, COORDINATE)))
@@ -74,7 +74,7 @@ def planned(draw: st.DrawFn) -> tuple[DecisionRecord, Profile]:
 
 @settings(max_examples=300, deadline=None)
 @given(planned())
-def test_every_valid_plan_gets_well_formed_answers(case: tuple[DecisionRecord, Profile]) -> None:
+def test_every_valid_plan_gets_well_formed_answers(case: tuple[DecisionRecord, WhyProfile]) -> None:
     record, profile = case
     validate_record(record, profile.actions)
     for question in ("plan", "route", "all"):
@@ -106,7 +106,7 @@ def test_every_valid_plan_gets_well_formed_answers(case: tuple[DecisionRecord, P
             assert "target" not in answers.why
 
 
-def _without_plan_data(name: str) -> Profile:
+def _without_plan_data(name: str) -> WhyProfile:
     """The profile with every text a plan can bring into a decision's answers replaced by a
     marker: an answer that used one of them would show it."""
     text = resources.files("services.why").joinpath(f"profiles/{name}.toml").read_text("utf-8")
@@ -126,7 +126,7 @@ MARKED = {name: _without_plan_data(name) for name in PROFILES}
 @settings(max_examples=400, deadline=None)
 @given(records(), st.booleans())
 def test_records_without_a_plan_answer_as_before(
-    case: tuple[DecisionRecord, Profile], hypothetical: bool
+    case: tuple[DecisionRecord, WhyProfile], hypothetical: bool
 ) -> None:
     record, profile = case
     assert record.plan is None
@@ -138,7 +138,7 @@ def test_records_without_a_plan_answer_as_before(
 @settings(max_examples=200, deadline=None)
 @given(records(), plans())
 def test_a_plan_heading_for_the_target_changes_no_tier_three_answer(
-    case: tuple[DecisionRecord, Profile], followed: Plan
+    case: tuple[DecisionRecord, WhyProfile], followed: Plan
 ) -> None:
     record, profile = case
     if profile.name != "paper":

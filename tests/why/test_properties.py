@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from common.records import DecisionRecord
 from services.why.answers import explain, why_not_one
-from services.why.profile import PROFILES, Profile, load_profile
+from services.why.profile import PROFILES, WhyProfile, load_profile
 
 PAPER_ADVISORS = [
     "Greedy",
@@ -42,7 +42,7 @@ STRENGTH = st.one_of(
 
 
 @st.composite
-def records(draw: st.DrawFn) -> tuple[DecisionRecord, Profile]:
+def records(draw: st.DrawFn) -> tuple[DecisionRecord, WhyProfile]:
     profile = load_profile(draw(st.sampled_from(PROFILES)))
     table = profile.actions
     mode = list(draw(st.sampled_from([table.move_set, table.turn_set])))
@@ -99,7 +99,7 @@ def well_formed(text: str) -> None:
 @settings(max_examples=400, deadline=None)
 @given(records())
 def test_every_answer_is_a_proper_sentence_and_the_same_every_time(
-    case: tuple[DecisionRecord, Profile],
+    case: tuple[DecisionRecord, WhyProfile],
 ) -> None:
     record, profile = case
     first = explain(record, profile)
@@ -118,7 +118,7 @@ def test_every_answer_is_a_proper_sentence_and_the_same_every_time(
 
 @settings(max_examples=200, deadline=None)
 @given(records())
-def test_statistics_stay_in_their_ranges(case: tuple[DecisionRecord, Profile]) -> None:
+def test_statistics_stay_in_their_ranges(case: tuple[DecisionRecord, WhyProfile]) -> None:
     record, profile = case
     stats = explain(record, profile).stats
     if not stats:

@@ -9,7 +9,7 @@ import pytest
 
 from common.validation import RecordError
 from services.why.explainer import answer, answer_text
-from services.why.profile import Profile, load_profile
+from services.why.profile import WhyProfile, load_profile
 from services.why.route import route_answer
 from tests.why.plans import decision, plan
 
@@ -22,7 +22,7 @@ def route(
     waypoints: list[Point],
     target: tuple[float, float],
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
-    profile: Profile = PAPER,
+    profile: WhyProfile = PAPER,
     **fields: Any,
 ) -> str:
     """The route from `pose` through `waypoints` to `target`."""

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -12,8 +13,6 @@ from services.controller.advisors.base import Advisor, FloatArray
 from services.controller.perception import Scan
 from services.controller.situation import Situation
 from services.spatial_model.queries import ModelIndex
-
-VISIBLE_EPSILON = 0.05
 
 
 def _index(s: Situation) -> ModelIndex | None:
@@ -150,6 +149,9 @@ class Trailer:
 
     name: str = "Trailer"
     turns_only: bool = False
+    #: How near its line of sight a point may pass a wall and still count as seen (m; the
+    #: profile's `trailer.visible_epsilon`).
+    visible_epsilon: float = 0.05
     _chosen: tuple[int, bool] | None = field(default=None, repr=False)
     _sees_target: dict[tuple[int, int, float, float], int] = field(default_factory=dict, repr=False)
 
@@ -166,7 +168,9 @@ class Trailer:
             self._sees_target.clear()  # a new model: the old answers are never asked again
         if key not in self._sees_target:
             markers = index.model.trails[trail].markers
-            sees = (_marker_scan(m, laser).can_see_point(*target, VISIBLE_EPSILON) for m in markers)
+            sees = (
+                _marker_scan(m, laser).can_see_point(*target, self.visible_epsilon) for m in markers
+            )
             self._sees_target[key] = next((j for j, seen in enumerate(sees) if seen), -1)
         return self._sees_target[key]
 
@@ -195,14 +199,18 @@ class Trailer:
         order = range(len(markers) - 1, 0, -1) if forward else range(len(markers))
         for k in order:
             m = markers[k]
-            if s.scan.can_see_point(m.x, m.y, VISIBLE_EPSILON):
+            if s.scan.can_see_point(m.x, m.y, self.visible_epsilon):
                 return np.asarray(-np.hypot(s.px - m.x, s.py - m.y))
         return np.zeros(len(s.candidates))
 
 
-def spatial_advisors(names: tuple[str, ...]) -> list[Advisor]:
-    known: dict[str, type[Advisor]] = {
-        "Access": Access, "Convey": Convey, "Enter": Enter, "Exit": Exit, "Trailer": Trailer,
-        "Unlikely": Unlikely,
+def spatial_advisors(names: tuple[str, ...], trailer_epsilon: float = 0.05) -> list[Advisor]:
+    """The named spatial Advisors in order; a name no Advisor has is refused."""
+    known: dict[str, Callable[[], Advisor]] = {
+        "Access": Access, "Convey": Convey, "Enter": Enter, "Exit": Exit,
+        "Trailer": lambda: Trailer(visible_epsilon=trailer_epsilon), "Unlikely": Unlikely,
     }  # fmt: skip
-    return [known[n]() for n in names if n in known]
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"advisors.spatial: no Advisor {unknown[0]!r}; known: {', '.join(known)}")
+    return [known[n]() for n in names]
