@@ -10,6 +10,7 @@ from typing import Any
 
 import pytest
 
+from services.controller.advisors.spatial import Trailer
 from services.controller.cycle import DecisionCycle
 from services.controller.profile import (
     PROFILES,
@@ -92,6 +93,6 @@ def test_trailer_epsilon_is_profile_data() -> None:
     data = changed("trailer.visible_epsilon", 0.2)
     profile = parse_controller_profile(data)
     trailer = next(a for a in DecisionCycle(profile, seed=0).advisors if a.name == "Trailer")
-    assert trailer.visible_epsilon == 0.2
+    assert isinstance(trailer, Trailer) and trailer.visible_epsilon == 0.2
     paper = load_controller_profile("paper")
     assert paper.trailer.visible_epsilon == 0.05
