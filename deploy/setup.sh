@@ -23,5 +23,8 @@ if ! { "$venv/bin/python" -m pip install --upgrade pip \
     echo "setup: FAILED (see .venv/setup.log)"
     exit 1
 fi
+# numba compiles the laser and the planner on first use (seconds): do it now, not in a run.
+"$venv/bin/python" -m services.controller.warm >> "$venv/setup.log" 2>&1 \
+    || echo "setup: the planner could not be compiled ahead (see .venv/setup.log); it will be on first use"
 echo "$want" > "$stamp"
 echo "setup: done"

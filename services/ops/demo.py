@@ -185,7 +185,8 @@ def main(args: argparse.Namespace) -> int:
         with watched(options, folder, TOPICS) as (stack, watch):
             logs = stack.run_folder / "logs"
             show.line("up. Meanwhile, from another terminal:")
-            print(how_to_ask(stack.endpoint, options.robot), flush=True)
+            print(how_to_ask(stack.endpoint, options.robot, plans=options.profile == "plan"),
+                  flush=True)  # fmt: skip
             print(live_view(stack).replace("live view:", "or watch in a browser:"), flush=True)
             follow(watch, show, tally, began + args.timeout)
             show.line("stopping everything ...")

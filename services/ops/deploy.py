@@ -111,9 +111,10 @@ def add_up_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--profile",
-        default="paper",
+        default="plan",
         choices=CONTROLLER_PROFILES,
-        help="the controller profile (default: %(default)s)",
+        help="the controller profile (default: %(default)s, the paper's navigator with a "
+        "planning tier 2; paper: the paper's reactive navigator exactly)",
     )
     parser.add_argument(
         "--why-profile",
@@ -371,15 +372,19 @@ def interrupt_on_sigterm() -> None:
 # ----------------------------------------------------------------------------- the commands
 
 
-def how_to_ask(endpoint: str, robot: str, config: Path | None = None) -> str:
+def how_to_ask(endpoint: str, robot: str, config: Path | None = None,
+               plans: bool = False) -> str:  # fmt: skip
+    """The questions to try, as commands; with `plans`, the route questions too."""
     joining = f"--config {config}" if config is not None else f"--router {endpoint}"
     flags = joining + (f" --robot {robot}" if robot != DEFAULT_ROBOT else "")
+    route = [f"  .venv/bin/whynav ask plan {flags}", f"  .venv/bin/whynav ask route {flags}"]
     return "\n".join(
         [
             f"  .venv/bin/whynav ask why {flags}",
             f"  .venv/bin/whynav ask why-not 'turn left' {flags}",
             f"  .venv/bin/whynav ask confidence --decision 42 {flags}",
             f"  .venv/bin/whynav ask what-if --x 10 --y 8 --theta 90deg {flags}",
+            *(route if plans else []),
             f"  .venv/bin/whynav ask why --follow {flags}",
             f"  any Zenoh client: get whynav/{robot}/why/explain?decision=latest;question=all",
         ]
@@ -458,16 +463,19 @@ def main_up(args: argparse.Namespace) -> int:
             stack.stop()
         return INTERRUPTED
     endpoint = stack.endpoint
-    print(f"whynav is up: router {endpoint}, robot {options.robot}")
+    plans = options.profile == "plan"
+    print(f"whynav is up: router {endpoint}, robot {options.robot}, controller profile "
+          f"{options.profile}")  # fmt: skip
     if stack.secure is not None:
         companion = stack.secure.configs["companion"]
         print(f"  secured: TLS with mutual authentication, passwords and access control; a "
               f"person's app connects with {companion}")  # fmt: skip
-        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot, companion))
+        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot, companion,
+                                                          plans))  # fmt: skip
     else:
         if options.router is None:
             print("  the router listens on loopback only, without authentication")
-        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot))
+        print("ask from another terminal:\n" + how_to_ask(endpoint, options.robot, plans=plans))
     print(live_view(stack))
     print(f"status: deploy/status.sh    stop: deploy/down.sh {_down_flags(options)}")
     return OK
