@@ -110,6 +110,10 @@ class Plan(Part):
     current: int = 0
     #: Metres from the robot along the remaining waypoints to the target.
     length: float = 0.0
+    #: Metres of the chosen route when it was planned (from where the robot stood then):
+    #: what `alternative_length`, measured then too, compares with. 0: not recorded (a
+    #: record from before it was), when `length` stands in.
+    route_length: float = 0.0
     #: Every voting planner's normalised score in [0, 10] of the chosen plan (lower is better).
     scores: dict[str, float] = {}
     #: Every voting planner's raw objective of the chosen plan (its own units).
@@ -129,6 +133,11 @@ class Plan(Part):
     planning_ms: float = 0.0
     #: On a replanning decision, every candidate route put to (or kept from) the vote.
     candidates: list[PlanCandidate] = []
+
+    @property
+    def planned_length(self) -> float:
+        """The chosen route's length when it was planned (the alternative's comparison)."""
+        return self.route_length or self.length
 
 
 class DecisionRecord(Record, tag="decision_record"):

@@ -120,7 +120,9 @@ def _sides(
     """(what speaks for my way, what speaks for the alternative), strongest first."""
     mine: list[str] = []
     theirs: list[str] = []
-    length = None if plan.alternative_length is None else plan.alternative_length - plan.length
+    length = (
+        None if plan.alternative_length is None else plan.alternative_length - plan.planned_length
+    )
     # +1: my way is shorter by at least same_length; -1: the alternative is; 0: neither.
     shorter = 0
     if length is not None and abs(length) >= wording.same_length:
@@ -165,7 +167,9 @@ def contrast_answer(plan: Plan, profile: WhyProfile) -> tuple[PlanAnswer, dict[s
     }
     key = ("both" if theirs else "for") if mine else ("against" if theirs else "neither")
     answer = PlanAnswer(why=t[key].format(**words), confidence=wording.confidence.phrase(total))
-    length = None if plan.alternative_length is None else plan.alternative_length - plan.length
+    length = (
+        None if plan.alternative_length is None else plan.alternative_length - plan.planned_length
+    )
     stats = {
         "alternative": plan.alternative,
         "score_differences": differences,

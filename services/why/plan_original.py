@@ -123,7 +123,7 @@ def _differences(plan: Plan) -> tuple[float, float]:
             "and the alternative has none",
             "plan.alternative_length",
         )
-    return dc, plan.length - plan.alternative_length
+    return dc, plan.planned_length - plan.alternative_length
 
 
 def why_plan_answer(plan: Plan, profile: WhyProfile) -> tuple[PlanAnswer, dict[str, Any]]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import msgspec
 import pytest
 
 from common.records import Plan
@@ -365,3 +366,14 @@ def test_original_needs_the_raw_costs_and_names_the_missing_one(
         plan_answer(decision(followed), ORIGINAL)
     assert (caught.value.code, caught.value.field) == ("incomplete_plan", field)
     assert caught.value.message.startswith(f"{field}: ")
+
+
+def test_the_contrast_compares_routes_as_planned_not_what_remains() -> None:
+    """Half-way along its route the robot's remaining way is shorter than the alternative
+    measured at planning time; the answer still compares the two routes as they were."""
+    planned = contrast({"distance": 4.0, "trails": 0.0}, {"distance": 0.0, "trails": 9.0},
+                       length=20.0, alternative_length=14.0)  # fmt: skip
+    half_way = msgspec.structs.replace(planned, route_length=20.0, length=8.0)
+    assert why(half_way) == why(planned)
+    assert "about 6 meters shorter" in why(planned), why(planned)
+    assert why(msgspec.structs.replace(planned, length=8.0)) != why(planned)  # remaining only

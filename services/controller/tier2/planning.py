@@ -427,7 +427,8 @@ class TierTwo:
         alt = candidates[other] if other >= 0 else None
         return Plan(
             id=self.plans, planner=best.planners[0], waypoints=_waypoints(best.route),
-            length=best.route.length, scores=dict(best.scores), costs=dict(best.costs),
+            length=best.route.length, route_length=best.route.length,
+            scores=dict(best.scores), costs=dict(best.costs),
             alternative=alt.planners[0] if alt else None,
             alternative_scores=dict(alt.scores) if alt else {},
             alternative_costs=dict(alt.costs) if alt else {},
