@@ -13,7 +13,9 @@ from typing import Any, Final, Literal
 
 import msgspec
 
-SCHEMA_VERSION: Final = 1
+#: 2: a decision carries its tier-2 `plan` (and `route_length`), the tier `enforcer`, the
+#: OccupancyGrid record. Version-1 records read the same (every new field has a default).
+SCHEMA_VERSION: Final = 2
 
 #: Tier names a record may carry: Victory, the Enforcer (tier 1, toward a visible waypoint of
 #: the plan) and tier 3. The original's numeric codes 1.1 ... 1.8 (and 1, 3) are accepted too
