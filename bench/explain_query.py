@@ -62,9 +62,10 @@ def records_of_a_run(count: int) -> list[bytes]:
 def why_service(
     folder: Path, robot: str, secure: bool
 ) -> Iterator[tuple[zenoh.Session, zenoh.Session]]:
-    """A router and the Why service; a session that may publish decisions (the controller's)
-    and one that asks (a companion's); the deployment's own (ops) waits for the service. Secured: TLS with mutual authentication, each role's
-    password and the access control, exactly as `whynav up --secure` deploys them."""
+    """A router and the Why service; a session that may publish decisions (the controller's),
+    one that asks (a companion's), and the deployment's own (ops) that waits for the service.
+    Secured: TLS with mutual authentication, each role's password and the access control,
+    exactly as `whynav up --secure` deploys them."""
     port = free_port()
     processes = Processes(folder / "logs")
     try:
