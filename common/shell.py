@@ -209,6 +209,11 @@ class Shell:
             watchdog = threading.Timer(_GRACE, _exit_now, args=(self.name,))
             watchdog.daemon = True
             watchdog.start()
+            # The last resort needs no Python: should a call hold the interpreter so that
+            # the watchdog cannot run, the kernel's alarm (default action: terminate) ends
+            # the process before the deadline all the same.
+            signal.signal(signal.SIGALRM, signal.SIG_DFL)
+            signal.setitimer(signal.ITIMER_REAL, STOP_DEADLINE - 0.1)
 
     def request_stop(self) -> None:
         """Stop: every wait of this shell returns (or raises Stopped) at once."""

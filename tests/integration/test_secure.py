@@ -163,8 +163,10 @@ def test_liveliness_tokens_and_watchers(secured: Any) -> None:
         dashboard = f"PUT {k('alive/dashboard')}"
         first = watcher.call("seen_by", name="alive", want=[dashboard], wait=WAIT, grace=GRACE)
         assert first["items"] == [dashboard], "an impostor token was seen"
-        until(lambda: watcher.call("live_get", key=k("alive/*"))["keys"], "a token is seen")
-        assert watcher.call("live_get", key=k("alive/*"))["keys"] == [k("alive/dashboard")]
+        # a get may come back before every reply under load: ask until it holds exactly the
+        # genuine token (an impostor's would never leave the list)
+        until(lambda: watcher.call("live_get", key=k("alive/*"))["keys"] == [k("alive/dashboard")],
+              "only the genuine token is seen")  # fmt: skip
 
         for role, key in GENUINE_TOKENS.items():
             probes[role].call("token", name="genuine", key=k(key))
