@@ -11,12 +11,15 @@ import statistics
 import sys
 import textwrap
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import msgspec
 
 from common.exit_codes import FAILED, INTERRUPTED, OK
+from common.keys import Keys
 from common.records import Explanation, TaskEvent
 from services.ops.deploy import (
     StackError,
@@ -90,6 +93,10 @@ class Show:
     def line(self, text: str) -> None:
         print(textwrap.fill(text, self.width), flush=True)
 
+    def indented(self, text: str) -> None:
+        print(textwrap.fill(text, self.width, initial_indent="    ", subsequent_indent="    "),
+              flush=True)  # fmt: skip
+
 
 def _degrees(theta: float) -> str:
     return f"{round((theta * 180 / 3.141592653589793) % 360):d}°"
@@ -105,15 +112,18 @@ class Tally:
         return [e for e in self.events if e.kind in ("reached", "abandoned")]
 
 
-def follow(watch: Watch, show: Show, tally: Tally, deadline: float) -> None:
-    """Show every message until the mission is done and its last decision explained. The
-    two subscriptions are not ordered with each other, so a task event waits until the
+def follow(watch: Watch, show: Show, tally: Tally, deadline: float,
+           route: Callable[[int], str | None] | None = None) -> None:  # fmt: skip
+    """Show every message until the mission is done and its last decision explained; with
+    `route`, also the way the robot means to go, at each target's first decision. The two
+    subscriptions are not ordered with each other, so a task event waits until the
     explanations of the decisions before it have been shown."""
     explanation = msgspec.msgpack.Decoder(Explanation)
     task = msgspec.msgpack.Decoder(TaskEvent)
     pending: list[TaskEvent] = []
     shown = 0  # the highest decision id shown
     last: int | None = None  # the mission's last decision, once it is done
+    routed: set[int] = set()  # the tasks whose route was shown
     while time.monotonic() < deadline:
         message = watch.take(0.5)
         if message is not None:
@@ -123,6 +133,11 @@ def follow(watch: Watch, show: Show, tally: Tally, deadline: float) -> None:
                 tally.explained.append(e)
                 shown = max(shown, e.decision)
                 show.decision(e)
+                if route is not None and e.task is not None and e.task not in routed:
+                    routed.add(e.task)
+                    said = route(e.decision)
+                    if said:
+                        show.indented(f"route: {said}")
             else:
                 event = task.decode(payload)
                 tally.events.append(event)
@@ -134,6 +149,19 @@ def follow(watch: Watch, show: Show, tally: Tally, deadline: float) -> None:
             _announce(show, pending.pop(0), tally)
         if last is not None and shown >= last and not pending:
             return
+
+
+def ask_route(watch: Watch, robot: str, decision: int) -> str | None:
+    """ "Which way are we going?" about one decision (None if Why cannot say)."""
+    selector = f"{Keys(robot).why_explain}?decision={decision};question=route;format=json"
+    for reply in watch.session.get(selector, timeout=5.0):
+        if reply.ok is not None:
+            try:
+                answer = msgspec.json.decode(reply.ok.payload.to_bytes(), type=Explanation)
+            except (msgspec.DecodeError, msgspec.ValidationError):
+                return None
+            return answer.answers.route
+    return None
 
 
 def _announce(show: Show, event: TaskEvent, tally: Tally) -> None:
@@ -178,7 +206,10 @@ def main(args: argparse.Namespace) -> int:
     tally = Tally()
     began = time.monotonic()
     pace = "at full speed" if options.speed is None else f"at {options.speed:g}x real time"
-    show.line(f"starting the router and the four services; the robot will move {pace} ...")
+    show.line(
+        f"starting the router and the services (controller profile {options.profile}); "
+        f"the robot will move {pace} ..."
+    )
     logs = RUNS
     try:
         folder = RUNS / f"demo-{options.port}"
@@ -188,7 +219,14 @@ def main(args: argparse.Namespace) -> int:
             print(how_to_ask(stack.endpoint, options.robot, plans=options.profile == "plan"),
                   flush=True)  # fmt: skip
             print(live_view(stack).replace("live view:", "or watch in a browser:"), flush=True)
-            follow(watch, show, tally, began + args.timeout)
+            planning = options.profile == "plan"
+            follow(
+                watch,
+                show,
+                tally,
+                began + args.timeout,
+                route=partial(ask_route, watch, options.robot) if planning else None,
+            )
             show.line("stopping everything ...")
     except StackError as e:
         print(f"whynav demo: {e}", file=sys.stderr)
