@@ -17,7 +17,7 @@ from services.ops.deploy import StackError, interrupt_on_sigterm
 from services.ops.stack import StackOptions, free_port
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
-from services.spatial_model.plot import plot_model
+from services.spatial_model.plot import plot_model, plot_occupancy
 from services.why.profile import PROFILES as WHY_PROFILES
 
 
@@ -90,6 +90,8 @@ def main(args: argparse.Namespace) -> int:
     grid_file = run.stack / "controller" / OCCUPANCY_FILE
     grid = load_occupancy(grid_file) if grid_file.exists() else None
     plot_model(world, model, out / "spatial_model.png", grid)
+    if grid is not None:
+        plot_occupancy(world, grid, out / "occupancy.png")
     t = report["targets"]
     print(f"{t['reached']}/{t['total']} targets reached, {report['decisions']['total']} "
           f"decisions, explained in {report['explain_ms']['all']:.3f} ms on average, "

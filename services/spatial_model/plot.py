@@ -35,6 +35,26 @@ def draw_occupancy(ax: object, grid: OccupancyGrid, zorder: float = 0.0) -> obje
                      interpolation="nearest", zorder=zorder)  # fmt: skip
 
 
+def plot_occupancy(world: World, grid: OccupancyGrid, out: str | Path) -> Path:
+    """The grid alone, the world's true walls thin and red over it: how much of the floor
+    the robot saw, and how well its own walls match the real ones."""
+    fig, ax = floor_axes(world, linewidth=0.4)
+    for collection in ax.collections:
+        collection.set_color("tab:red")
+        collection.set_zorder(2)
+    draw_occupancy(ax, grid, zorder=1)
+    x0, y0, x1, y1 = world.bounds
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    cells = np.frombuffer(grid.cells, dtype=np.uint8)
+    area = grid.resolution**2
+    ax.set_title(f"{world.name}: the occupancy grid the robot built from its scans — "
+                 f"{np.count_nonzero(cells == 1) * area:,.0f} m² free, "
+                 f"{np.count_nonzero(cells == 2) * area:,.0f} m² occupied seen "
+                 f"({grid.resolution:g} m cells; red: the true walls)")  # fmt: skip
+    return save_figure(fig, out)
+
+
 def plot_model(world: World, model: SpatialModel, out: str | Path,
                occupancy: OccupancyGrid | None = None) -> Path:  # fmt: skip
     x0, y0, x1, y1 = world.bounds
