@@ -96,43 +96,20 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
         return USAGE
     decisions = DecisionLog(Path(args.run_dir) / "decisions.mcap")
     feed = ModelFeed(shell, args.model_wait)
-    run = args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
-    mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run,
-                      model=feed.current)  # fmt: skip
-    resumed = bool(decisions.index or decisions.tasks)
-    if resumed:
-        mission.resume(decisions)
-        log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
+    mission, resumed = _mission(decisions, targets, profile, args, feed)
     lock = threading.Lock()
     queries = ControllerQueries(mission, decisions, lock, sim, feed.current, profile.name)
-    decision_pub = shell.publisher(keys.controller_decision)
-    task_pub = shell.publisher(keys.controller_task)
-    shell.serve(keys.controller_evaluate, queries.evaluate)
-    shell.serve(keys.controller_decisions, queries.decisions)
-    shell.serve(keys.controller_tasks, queries.tasks)
-    shell.serve(keys.controller_run, queries.run)
-    shell.serve(keys.controller_occupancy, queries.occupancy)
+    for key, handler in ((keys.controller_evaluate, queries.evaluate),
+                         (keys.controller_decisions, queries.decisions),
+                         (keys.controller_tasks, queries.tasks),
+                         (keys.controller_run, queries.run),
+                         (keys.controller_occupancy, queries.occupancy)):  # fmt: skip
+        shell.serve(key, handler)
+    out = Publishing(shell, decisions, queries, Path(args.run_dir), len(targets))
     shell.announce()
     state = sim.sense() if resumed else sim.reset(None)
     log.info("%d targets, profile %s, log %s", len(targets), profile.name, decisions.path)
-
-    def keep_grid() -> None:
-        grid = queries.grid()
-        if grid is not None:
-            save_occupancy(args.run_dir, grid)
-
-    def events(happened: list[TaskEvent], now: SensorState) -> SensorState:
-        for event in happened:
-            task_pub.put(decisions.append_task(event))
-            _log_event(event, mission, len(targets))
-        if any(e.kind != "started" for e in happened):
-            keep_grid()
-        return now
-
-    def decided(record: DecisionRecord) -> None:
-        decision_pub.put(decisions.append_decision(record))
-
-    hooks = Hooks(events=events, reached=feed.await_next, decided=decided,
+    hooks = Hooks(events=out.events, reached=feed.await_next, decided=out.decided,
                   stopped=shell.stop.is_set, lock=lock)  # fmt: skip
 
     def mission_loop() -> None:
@@ -144,10 +121,54 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
 
     shell.worker(mission_loop, "controller-drive")
     shell.run()
-    keep_grid()
+    out.keep_grid()
     feed.close()
     decisions.close()
     return OK
+
+
+def _mission(decisions: DecisionLog, targets: list[tuple[float, float]],
+             profile: ControllerProfile, args: argparse.Namespace,
+             feed: ModelFeed) -> tuple[Mission, bool]:  # fmt: skip
+    """A new mission, or the logged one carried on (then True)."""
+    run = args.run_id or _logged_run(decisions) or time.strftime(f"%Y%m%d-%H%M%S-{os.getpid()}")
+    mission = Mission(targets, DecisionCycle(profile, seed=args.seed), run=run,
+                      model=feed.current)  # fmt: skip
+    resumed = bool(decisions.index or decisions.tasks)
+    if resumed:
+        mission.resume(decisions)
+        log.info("resuming after decision %d, target %d", decisions.last_decision, mission.task)
+    return mission, resumed
+
+
+class Publishing:
+    """What the drive loop's hooks do here: log each record before publishing it, and keep
+    the occupancy grid in the run folder at every target's end."""
+
+    def __init__(self, shell: Shell, log_: DecisionLog, queries: ControllerQueries,
+                 run_dir: Path, targets: int) -> None:  # fmt: skip
+        self.log = log_
+        self.queries = queries
+        self.run_dir = run_dir
+        self.targets = targets
+        self._decisions = shell.publisher(shell.keys.controller_decision)
+        self._tasks = shell.publisher(shell.keys.controller_task)
+
+    def events(self, happened: list[TaskEvent], now: SensorState) -> SensorState:
+        for event in happened:
+            self._tasks.put(self.log.append_task(event))
+            _log_event(event, self.queries.mission, self.targets)
+        if any(e.kind != "started" for e in happened):
+            self.keep_grid()
+        return now
+
+    def decided(self, record: DecisionRecord) -> None:
+        self._decisions.put(self.log.append_decision(record))
+
+    def keep_grid(self) -> None:
+        grid = self.queries.grid()
+        if grid is not None:
+            save_occupancy(self.run_dir, grid)
 
 
 def _logged_run(decisions: DecisionLog) -> str:

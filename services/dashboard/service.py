@@ -23,24 +23,20 @@ import msgspec
 import zenoh
 
 from common.actions import action_set
-from common.clients.controller import ControllerClient
 from common.exit_codes import FAILED, IN_USE, NO_ROUTER, OK, USAGE
-from common.records import ExplainRequest, OccupancyGrid, Pose, SensorState, TaskEvent
 from common.shell import NoRouter, Shell, Stopped, configure_logging, no_router_message
-from common.validation import RecordError, error_from_reply
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
+from services.dashboard.asks import ZenohAsks
 from services.dashboard.auth import PasswordError, ensure_password
 from services.dashboard.live import LiveView
 from services.dashboard.mailbox import Mailbox
-from services.dashboard.views import DecisionView, ModelView, action_words
-from services.dashboard.web import LiveServer, Sources
-from services.sim.world import World, WorldError, parse_world
+from services.dashboard.views import action_words
+from services.dashboard.web import LiveServer
 from services.why.profile import load_profile
 
 log = logging.getLogger("whynav.dashboard")
 #: Samples waiting for the web side at most (beyond it the oldest are dropped and counted).
 MAILBOX_CAPACITY = 5_000
-_json = msgspec.json.Encoder()
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -169,7 +165,7 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
             elif not on and state:
                 state.pop().undeclare()
 
-    asks = dataclasses.replace(sources(shell), watch_state=watch_state)
+    asks = dataclasses.replace(ZenohAsks(shell).sources(), watch_state=watch_state)
     server = LiveServer(make_live(), mailbox, asks, sock, password=password, host=host)
 
     subscribers = [
@@ -208,83 +204,3 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
         log.info("%d samples were dropped while the page side was behind", mailbox.dropped)
     log.info("stopped")
     return OK
-
-
-def sources(shell: Shell) -> Sources:
-    """The blocking asks of the live view, over the shell's session."""
-    keys = shell.keys
-    controller = ControllerClient(shell)
-
-    def explain(request: ExplainRequest) -> bytes:
-        for reply in shell.get(keys.why_explain, payload=_json.encode(request), timeout=15.0):
-            if reply.ok is not None:
-                return bytes(reply.ok.payload.to_bytes())
-            if reply.err is not None:
-                raise error_from_reply(reply.err.payload.to_bytes(), "why_error")
-        raise RecordError("no_why", "question: the Why service did not answer (is it running?)",
-                          "question")  # fmt: skip
-
-    def world() -> World | None:
-        for reply in shell.get(keys.sim_world, timeout=3.0):
-            if reply.ok is not None:
-                try:
-                    return parse_world(reply.ok.payload.to_bytes())
-                except WorldError as e:
-                    log.warning("the simulator's world cannot be drawn: %s", e)
-        return None
-
-    def occupancy() -> OccupancyGrid | None:
-        for reply in shell.get(keys.controller_occupancy, timeout=3.0):
-            if reply.ok is not None:
-                try:
-                    return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=OccupancyGrid)
-                except (msgspec.DecodeError, msgspec.ValidationError):
-                    return None
-        return None
-
-    def model() -> ModelView | None:
-        for reply in shell.get(keys.spatial_model, timeout=5.0):
-            if reply.ok is not None:
-                try:
-                    return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=ModelView)
-                except (msgspec.DecodeError, msgspec.ValidationError):
-                    return None
-        return None
-
-    def tasks() -> list[TaskEvent]:
-        return controller.tasks()
-
-    def history(first: int, last: int) -> list[tuple[int, float, float]]:
-        poses: list[tuple[int, float, float]] = []
-        start: int | None = first
-        while start is not None and start <= last:
-            selector = f"{keys.controller_decisions}?from={start};to={last}"
-            page = None
-            for reply in shell.get(selector, timeout=20.0):
-                if reply.ok is not None:
-                    page = msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=_PosePage)
-            if page is None:
-                break
-            poses += [(r.decision, r.pose[0], r.pose[1]) for r in page.records if r.pose]
-            start = page.next
-        return poses
-
-    def latest_state() -> SensorState | None:
-        record = controller.latest()
-        if record is None or record.pose is None or record.scan is None or record.laser is None:
-            return None
-        laser = record.laser
-        return SensorState(pose=Pose(*record.pose), ranges=record.scan,
-                           angle_min=laser.angle_min, angle_increment=laser.angle_increment,
-                           range_max=laser.range_max, time=record.time or 0.0, seq=0)  # fmt: skip
-
-    return Sources(explain=explain, world=world, run=controller.run, tasks=tasks, model=model,
-                   occupancy=occupancy, history=history,
-                   latest_state=latest_state)  # fmt: skip
-
-
-class _PosePage(msgspec.Struct):
-    """A page of stored decisions, read for their poses only."""
-
-    records: list[DecisionView] = []
-    next: int | None = None

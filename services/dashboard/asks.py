@@ -1,0 +1,102 @@
+"""The live view's blocking asks, over its Zenoh session: the world, the run, its task events,
+the model, the occupancy grid, the path so far, the latest state, and questions to Why. Each
+returns None (or nothing) when the service that owns it does not answer, never raises for it."""
+
+from __future__ import annotations
+
+import logging
+from typing import TypeVar
+
+import msgspec
+
+from common.clients.controller import ControllerClient
+from common.records import ExplainRequest, OccupancyGrid, Pose, SensorState, TaskEvent
+from common.shell import Shell
+from common.validation import RecordError, error_from_reply
+from services.dashboard.views import DecisionView, ModelView
+from services.dashboard.web import Sources
+from services.sim.world import World, WorldError, parse_world
+
+log = logging.getLogger("whynav.dashboard")
+T = TypeVar("T")
+_json = msgspec.json.Encoder()
+
+
+class _PosePage(msgspec.Struct):
+    """A page of stored decisions, read for their poses only."""
+
+    records: list[DecisionView] = []
+    next: int | None = None
+
+
+class ZenohAsks:
+    """One method per source of the page; `sources()` hands them to the web side."""
+
+    def __init__(self, shell: Shell) -> None:
+        self.shell = shell
+        self.keys = shell.keys
+        self.controller = ControllerClient(shell)
+
+    def sources(self) -> Sources:
+        return Sources(explain=self.explain, world=self.world, run=self.controller.run,
+                       tasks=self.tasks, model=self.model, occupancy=self.occupancy,
+                       history=self.history, latest_state=self.latest_state)  # fmt: skip
+
+    def _one(self, selector: str, kind: type[T], timeout: float) -> T | None:
+        for reply in self.shell.get(selector, timeout=timeout):
+            if reply.ok is not None:
+                try:
+                    return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=kind)
+                except (msgspec.DecodeError, msgspec.ValidationError):
+                    return None
+        return None
+
+    def explain(self, request: ExplainRequest) -> bytes:
+        payload = _json.encode(request)
+        for reply in self.shell.get(self.keys.why_explain, payload=payload, timeout=15.0):
+            if reply.ok is not None:
+                return bytes(reply.ok.payload.to_bytes())
+            if reply.err is not None:
+                raise error_from_reply(reply.err.payload.to_bytes(), "why_error")
+        raise RecordError("no_why", "question: the Why service did not answer (is it running?)",
+                          "question")  # fmt: skip
+
+    def world(self) -> World | None:
+        for reply in self.shell.get(self.keys.sim_world, timeout=3.0):
+            if reply.ok is not None:
+                try:
+                    return parse_world(reply.ok.payload.to_bytes())
+                except WorldError as e:
+                    log.warning("the simulator's world cannot be drawn: %s", e)
+        return None
+
+    def occupancy(self) -> OccupancyGrid | None:
+        return self._one(self.keys.controller_occupancy, OccupancyGrid, 3.0)
+
+    def model(self) -> ModelView | None:
+        return self._one(self.keys.spatial_model, ModelView, 5.0)
+
+    def tasks(self) -> list[TaskEvent]:
+        return self.controller.tasks()
+
+    def history(self, first: int, last: int) -> list[tuple[int, float, float]]:
+        """(decision, x, y) of the stored decisions first..last, a page at a time."""
+        poses: list[tuple[int, float, float]] = []
+        start: int | None = first
+        while start is not None and start <= last:
+            selector = f"{self.keys.controller_decisions}?from={start};to={last}"
+            page = self._one(selector, _PosePage, 20.0)
+            if page is None:
+                break
+            poses += [(r.decision, r.pose[0], r.pose[1]) for r in page.records if r.pose]
+            start = page.next
+        return poses
+
+    def latest_state(self) -> SensorState | None:
+        record = self.controller.latest()
+        if record is None or record.pose is None or record.scan is None or record.laser is None:
+            return None
+        laser = record.laser
+        return SensorState(pose=Pose(*record.pose), ranges=record.scan,
+                           angle_min=laser.angle_min, angle_increment=laser.angle_increment,
+                           range_max=laser.range_max, time=record.time or 0.0, seq=0)  # fmt: skip
