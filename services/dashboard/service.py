@@ -19,7 +19,6 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 
-import msgspec
 import zenoh
 
 from common.actions import action_set
