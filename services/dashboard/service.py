@@ -135,44 +135,51 @@ def make_live() -> LiveView:
     return LiveView(words=ing, actions=action_words(action_set("paper"), ing, base))
 
 
+class Feeds:
+    """The live view's subscriptions: each sample only put in the mailbox (the web side
+    takes it from there); `sim/state` heard only while a page is open."""
+
+    def __init__(self, shell: Shell, mailbox: Mailbox) -> None:
+        self.shell = shell
+        self.mailbox = mailbox
+        self._state: list[zenoh.Subscriber[None]] = []
+        self._state_lock = threading.Lock()
+        keys = shell.keys
+        declare = shell.session.declare_subscriber
+        self._subscribers = [
+            declare(keys.spatial_update, self._latest("model")),
+            declare(keys.controller_decision, self._each("decision")),
+            declare(keys.why_explanation, self._each("explanation")),
+            declare(keys.controller_task, self._each("task")),
+        ]
+
+    def _latest(self, kind: str) -> Callable[[zenoh.Sample], None]:
+        return lambda sample: self.mailbox.put_latest(kind, sample.payload.to_bytes())
+
+    def _each(self, kind: str) -> Callable[[zenoh.Sample], None]:
+        return lambda sample: self.mailbox.put(kind, sample.payload.to_bytes())
+
+    def watch_state(self, on: bool) -> None:
+        """Hear sim/state or stop (called from the web side's thread, never a callback)."""
+        with self._state_lock:
+            if on and not self._state:
+                self._state.append(self.shell.session.declare_subscriber(
+                    self.shell.keys.sim_state, self._latest("state")))  # fmt: skip
+            elif not on and self._state:
+                self._state.pop().undeclare()
+
+    def close(self) -> None:
+        self.watch_state(False)
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
+
+
 def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) -> int:
     """Subscribe, start the web side, announce, serve until stopped."""
-    keys = shell.keys
     mailbox = Mailbox(MAILBOX_CAPACITY)
-
-    def latest(kind: str) -> Callable[[zenoh.Sample], None]:
-        def offer(sample: zenoh.Sample) -> None:
-            mailbox.put_latest(kind, sample.payload.to_bytes())
-
-        return offer
-
-    def each(kind: str) -> Callable[[zenoh.Sample], None]:
-        def offer(sample: zenoh.Sample) -> None:
-            mailbox.put(kind, sample.payload.to_bytes())
-
-        return offer
-
-    state: list[zenoh.Subscriber[None]] = []
-    state_lock = threading.Lock()
-
-    def watch_state(on: bool) -> None:
-        """Hear sim/state only while a page is open (declared from the web side's thread,
-        never in a callback)."""
-        with state_lock:
-            if on and not state:
-                state.append(shell.session.declare_subscriber(keys.sim_state, latest("state")))
-            elif not on and state:
-                state.pop().undeclare()
-
-    asks = dataclasses.replace(ZenohAsks(shell).sources(), watch_state=watch_state)
+    feeds = Feeds(shell, mailbox)
+    asks = dataclasses.replace(ZenohAsks(shell).sources(), watch_state=feeds.watch_state)
     server = LiveServer(make_live(), mailbox, asks, sock, password=password, host=host)
-
-    subscribers = [
-        shell.session.declare_subscriber(keys.spatial_update, latest("model")),
-        shell.session.declare_subscriber(keys.controller_decision, each("decision")),
-        shell.session.declare_subscriber(keys.why_explanation, each("explanation")),
-        shell.session.declare_subscriber(keys.controller_task, each("task")),
-    ]
     ready = threading.Event()
     failed: list[BaseException] = []
 
@@ -190,15 +197,14 @@ def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) ->
         log.error("the web side did not start%s", f": {failed[0]}" if failed else "")
         return FAILED
     shell.announce()
-    log.info("the live view is at %s (robot %s, router %s)%s", url_of(sock, host), keys.robot,
-             shell.options.where(), " with a password" if password else "")  # fmt: skip
+    log.info("the live view is at %s (robot %s, router %s)%s", url_of(sock, host),
+             shell.keys.robot, shell.options.where(),
+             " with a password" if password else "")  # fmt: skip
     try:
         shell.run()
     finally:
         server.request_stop()
-        watch_state(False)
-        for subscriber in subscribers:
-            subscriber.undeclare()
+        feeds.close()
     if mailbox.dropped:
         log.info("%d samples were dropped while the page side was behind", mailbox.dropped)
     log.info("stopped")
