@@ -48,7 +48,7 @@ MAX_MESSAGE: Final = 16 * 1024
 MAX_BODY: Final = 16 * 1024
 #: A page is sent at most this often (s): 20 frames a second, smooth for a person watching
 #: and a third of the drawing of 60.
-FRAME_INTERVAL: Final = 1 / 20
+FRAME_INTERVAL: Final = 1 / 10
 #: A page that has not taken a message within this long is closed (s).
 SEND_TIMEOUT: Final = 10.0
 #: Batches sent to a page and not yet acknowledged, at most: a page whose main thread is
