@@ -46,8 +46,8 @@ MAX_PAGES: Final = 16
 MAX_MESSAGE: Final = 16 * 1024
 #: An HTTP request body (the login form) may be this long.
 MAX_BODY: Final = 16 * 1024
-#: A page is sent at most this often (s): 20 frames a second, smooth for a person watching
-#: and a third of the drawing of 60.
+#: A page is sent at most this often (s): 10 frames a second, smooth enough for a person
+#: watching, and on a small machine each frame costs the browser a repaint of the page.
 FRAME_INTERVAL: Final = 1 / 10
 #: A page that has not taken a message within this long is closed (s).
 SEND_TIMEOUT: Final = 10.0
