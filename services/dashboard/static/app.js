@@ -21,10 +21,6 @@ let trail = null;       // the path so far, drawn a new stretch at a time
 let trailDrawn = 0;     // points of view.path already in the trail
 let baseDirty = true;
 let framed = false;     // an animation frame is asked for (the map is drawn only on change)
-let drawnAt = 0;        // when the map was last drawn (ms)
-// The map is drawn at most this often: a person cannot follow a robot redrawn faster, and
-// on a small machine the browser's drawing would slow the robot it shows.
-const MAP_EVERY_MS = 100;
 let socket = null;
 let retry = 1000;
 
@@ -71,15 +67,11 @@ function receive(message) {
   redraw();
 }
 
-// Ask for one animation frame, at most MAP_EVERY_MS after the last; none is asked for while
-// nothing changes, so an idle page costs the browser nothing.
+// Ask for one animation frame; none is asked for while nothing changes, so an idle page
+// costs the browser nothing.
 function redraw(base) {
   if (base) baseDirty = true;
-  if (framed) return;
-  framed = true;
-  const wait = drawnAt + MAP_EVERY_MS - performance.now();
-  if (wait > 0) setTimeout(() => requestAnimationFrame(draw), wait);
-  else requestAnimationFrame(draw);
+  if (!framed) { framed = true; requestAnimationFrame(draw); }
 }
 
 function snapshot(message) {
@@ -510,7 +502,6 @@ function drawTrail(t) {
 
 function draw() {
   framed = false;
-  drawnAt = performance.now();
   const t = fit();
   if (baseDirty) { drawBase(t); baseDirty = false; trailDrawn = 0; }
   ctx.drawImage(base, 0, 0);
