@@ -14,20 +14,35 @@ from common.exit_codes import FAILED, INTERRUPTED, NO_ROUTER, OK, TIMEOUT
 from common.keys import Keys, key_table
 from common.records import (
     ActResult,
+    DecisionPage,
     DecisionRecord,
     ErrorReply,
     Explanation,
+    OccupancyGrid,
+    RunInfo,
     SensorState,
     SpatialModel,
     TaskEvent,
+    TaskPage,
 )
 from common.shell import Inbox, NoRouter, no_router_message, open_client
 from common.units import positive
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 
-#: Every tagged record whynav publishes; msgspec tells them apart by their "type" tag.
+#: Every tagged record whynav publishes or replies with; msgspec tells them apart by their
+#: "type" tag.
 AnyRecord = (
-    DecisionRecord | TaskEvent | Explanation | SensorState | SpatialModel | ActResult | ErrorReply
+    DecisionRecord
+    | TaskEvent
+    | Explanation
+    | SensorState
+    | SpatialModel
+    | ActResult
+    | ErrorReply
+    | DecisionPage
+    | TaskPage
+    | RunInfo
+    | OccupancyGrid
 )
 _records = msgspec.msgpack.Decoder(AnyRecord)
 _json = msgspec.json.Encoder()
@@ -67,6 +82,9 @@ def as_json(payload: bytes, no_scan: bool = False) -> bytes:
             return _json.encode({"undecoded": len(payload), "head": payload[:32].hex()})
     if no_scan and isinstance(record, DecisionRecord | TaskEvent):
         record = msgspec.structs.replace(record, scan=None)
+    elif no_scan and isinstance(record, DecisionPage):
+        slim = [msgspec.structs.replace(r, scan=None) for r in record.records]
+        record = msgspec.structs.replace(record, records=slim)
     elif no_scan and isinstance(record, SensorState):
         record = msgspec.structs.replace(record, ranges=[])
     return _json.encode(record)
