@@ -34,12 +34,7 @@ GRID = OccupancyGrid(origin_x=0, origin_y=0, resolution=0.1, width=2, height=1, 
         (DecisionPage(records=[record(1), record(2)], next=3), "decision_page"),
         (TaskPage(events=[TaskEvent(kind="started", task=0)], next=None), "task_page"),
         (RunInfo(run="r", decisions=4), "run_info"),
-        (
-            OccupancyGrid(
-                origin_x=0, origin_y=0, resolution=0.1, width=2, height=1, cells=b"\x01\x02"
-            ),
-            "occupancy_grid",
-        ),  # fmt: skip
+        (GRID, "occupancy_grid"),
     ],
 )
 def test_every_record_kind_is_decoded(value: Record, kind: str) -> None:
