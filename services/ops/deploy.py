@@ -545,11 +545,16 @@ def add_status_arguments(parser: argparse.ArgumentParser) -> None:
         default=str(RUNS),
         help="where the deployments keep their folders (default: %(default)s)",
     )
+    parser.add_argument(
+        "--port", type=int, metavar="P",
+        help="only the deployment `up --port P` started (default: every one that runs)",
+    )  # fmt: skip
 
 
 def main_status(args: argparse.Namespace) -> int:
     any_running = False
-    for path in sorted(Path(args.runs).glob("*/state.json")):
+    pattern = f"up-{args.port}/state.json" if args.port else "*/state.json"
+    for path in sorted(Path(args.runs).glob(pattern)):
         folder = Folder(path.parent)
         state = folder.load()
         pids = folder.pids()
@@ -568,5 +573,6 @@ def main_status(args: argparse.Namespace) -> int:
             again = f", restarted {restarts} time{'s' * (restarts != 1)}" if restarts else ""
             print(f"  {name:14s} {mark} (pid {entry.get('pid')}{again})")
     if not any_running:
-        print("nothing whynav started is running")
+        which = f"on port {args.port} " if args.port else ""
+        print(f"nothing whynav started {which}is running")
     return OK
