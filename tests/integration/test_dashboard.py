@@ -18,6 +18,7 @@ from common.keys import Keys
 from common.records import RunInfo
 from common.shell import open_client
 from common.zenoh_conf import client_config
+from services.dashboard.live import Limits
 from services.ops.deploy import Stack, running
 from services.ops.stack import StackOptions, free_port
 from services.sim.world import default_world
@@ -104,7 +105,7 @@ def test_the_feed_followed_the_whole_mission_newest_first_and_bounded(live: Live
     ids = feed_ids(live.page)
     assert ids[0] == info.decisions
     assert ids == sorted(ids, reverse=True) and len(set(ids)) == len(ids)
-    assert len(ids) == min(200, info.decisions)
+    assert len(ids) == min(Limits().feed, info.decisions)
     progress = live.page.inner_text("#progress-text")
     assert f"{TARGETS} of {TARGETS} targets reached" in progress
     assert f"{info.decisions} decisions" in progress
