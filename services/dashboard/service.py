@@ -16,7 +16,6 @@ import ipaddress
 import logging
 import socket
 import threading
-from collections.abc import Callable
 from pathlib import Path
 
 import zenoh
@@ -135,43 +134,56 @@ def make_live() -> LiveView:
     return LiveView(words=ing, actions=action_words(action_set("paper"), ing, base))
 
 
+#: Samples a subscription holds for its drain thread at most (a full ring lets the oldest go).
+RING = 1_000
+
+
 class Feeds:
-    """The live view's subscriptions: each sample only put in the mailbox (the web side
-    takes it from there); `sim/state` heard only while a page is open."""
+    """The live view's subscriptions: Zenoh queues each key's samples in a ring of its own and
+    a thread per key moves them to the mailbox (the web side takes them from there), so no
+    Zenoh thread ever waits for this interpreter. `sim/state` is passed on only while a page
+    is open. (A subscriber cannot be undeclared while its thread waits on it: they all go with
+    the session.)"""
 
     def __init__(self, shell: Shell, mailbox: Mailbox) -> None:
         self.shell = shell
         self.mailbox = mailbox
-        self._state: list[zenoh.Subscriber[None]] = []
-        self._state_lock = threading.Lock()
+        self._watching = threading.Event()
         keys = shell.keys
-        declare = shell.session.declare_subscriber
         self._subscribers = [
-            declare(keys.spatial_update, self._latest("model")),
-            declare(keys.controller_decision, self._each("decision")),
-            declare(keys.why_explanation, self._each("explanation")),
-            declare(keys.controller_task, self._each("task")),
+            self._subscribe(keys.spatial_update, "model", latest=True),
+            self._subscribe(keys.controller_decision, "decision"),
+            self._subscribe(keys.why_explanation, "explanation"),
+            self._subscribe(keys.controller_task, "task"),
+            self._subscribe(keys.sim_state, "state", latest=True, only_if=self._watching),
         ]
 
-    def _latest(self, kind: str) -> Callable[[zenoh.Sample], None]:
-        return lambda sample: self.mailbox.put_latest(kind, sample.payload.to_bytes())
+    def _subscribe(self, key: str, kind: str, latest: bool = False,
+                   only_if: threading.Event | None = None) -> object:  # fmt: skip
+        subscriber = self.shell.session.declare_subscriber(key, zenoh.handlers.RingChannel(RING))
+        put = self.mailbox.put_latest if latest else self.mailbox.put
 
-    def _each(self, kind: str) -> Callable[[zenoh.Sample], None]:
-        return lambda sample: self.mailbox.put(kind, sample.payload.to_bytes())
+        def drain() -> None:
+            while True:
+                try:
+                    sample = subscriber.recv()
+                except Exception:  # the session closed
+                    return
+                if only_if is None or only_if.is_set():
+                    put(kind, sample.payload.to_bytes())
+
+        threading.Thread(target=drain, name=f"dashboard:{kind}", daemon=True).start()
+        return subscriber
 
     def watch_state(self, on: bool) -> None:
-        """Hear sim/state or stop (called from the web side's thread, never a callback)."""
-        with self._state_lock:
-            if on and not self._state:
-                self._state.append(self.shell.session.declare_subscriber(
-                    self.shell.keys.sim_state, self._latest("state")))  # fmt: skip
-            elif not on and self._state:
-                self._state.pop().undeclare()
+        """Pass sim/state on, or stop (called from the web side's thread)."""
+        if on:
+            self._watching.set()
+        else:
+            self._watching.clear()
 
     def close(self) -> None:
-        self.watch_state(False)
-        for subscriber in self._subscribers:
-            subscriber.undeclare()
+        self._watching.clear()
 
 
 def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) -> int:

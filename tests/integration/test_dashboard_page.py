@@ -142,7 +142,10 @@ def test_the_occupancy_grid_is_drawn_once_the_controller_serves_one(standin: Sta
         page = open_page(browser, standin.url).page
         page.wait_for_function("() => document.getElementById('layer-notes').textContent"
                                ".includes('No occupancy grid')")  # fmt: skip
-        before = count_colour(page, OCCUPIED_COLOUR, 6)
+        deadline = time.monotonic() + 15  # the floor is drawn once the world has come
+        while (before := count_colour(page, OCCUPIED_COLOUR, 6)) == 0:
+            assert time.monotonic() < deadline, "the floor was never drawn"
+            page.wait_for_timeout(100)  # polling the canvas itself, bounded by the deadline
         cells = bytes([2 if (i // 40) % 2 else 1 for i in range(40 * 40)])
         standin.grid[0] = OccupancyGrid(origin_x=1.0, origin_y=1.0, resolution=0.25, width=40,
                                         height=40, cells=cells, revision=1)  # fmt: skip
