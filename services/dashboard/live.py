@@ -37,11 +37,8 @@ from services.sim.world import World
 class Limits:
     """How much the live view holds, and sends to one page at once."""
 
-    #: Decisions in the feed (the server's backlog and the page's list). Each line the page
-    #: holds costs the browser at every update (measured: 200 lines against 40 took the
-    #: robot's loss with a page open on a 2-core machine from 24% to 16%); 60 is a minute
-    #: of decisions at walking pace.
-    feed: int = 60
+    #: Decisions in the feed (the server's backlog and the page's list).
+    feed: int = 200
     #: Points of the path so far; beyond it every second point is dropped.
     path: int = 20_000
     #: The path gains a point when the robot has moved at least this far (m).

@@ -16,6 +16,7 @@ import ipaddress
 import logging
 import socket
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
 import zenoh
@@ -134,46 +135,47 @@ def make_live() -> LiveView:
     return LiveView(words=ing, actions=action_words(action_set("paper"), ing, base))
 
 
-#: Samples a subscription holds for its drain thread at most (a full ring lets the oldest go).
+#: States the sim/state ring holds for its thread at most (a full ring lets the oldest go).
 RING = 1_000
 
 
 class Feeds:
-    """The live view's subscriptions: Zenoh queues each key's samples in a ring of its own and
-    a thread per key moves them to the mailbox (the web side takes them from there), so no
-    Zenoh thread ever waits for this interpreter. `sim/state` is passed on only while a page
-    is open. (A subscriber cannot be undeclared while its thread waits on it: they all go with
-    the session.)"""
+    """The live view's subscriptions, each sample only put in the mailbox (the web side takes
+    it from there), all declared once at the start: `sim/state` through a Zenoh ring and a
+    thread of its own that passes it on only while a page is open. (Declaring it when a page
+    opened, from the web side, while the other callbacks ran, once left the service deaf to
+    SIGTERM for 10 s.)"""
 
     def __init__(self, shell: Shell, mailbox: Mailbox) -> None:
         self.shell = shell
         self.mailbox = mailbox
         self._watching = threading.Event()
         keys = shell.keys
+        declare = shell.session.declare_subscriber
         self._subscribers = [
-            self._subscribe(keys.spatial_update, "model", latest=True),
-            self._subscribe(keys.controller_decision, "decision"),
-            self._subscribe(keys.why_explanation, "explanation"),
-            self._subscribe(keys.controller_task, "task"),
-            self._subscribe(keys.sim_state, "state", latest=True, only_if=self._watching),
+            declare(keys.spatial_update, self._latest("model")),
+            declare(keys.controller_decision, self._each("decision")),
+            declare(keys.why_explanation, self._each("explanation")),
+            declare(keys.controller_task, self._each("task")),
         ]
+        state = declare(keys.sim_state, zenoh.handlers.RingChannel(RING))
 
-    def _subscribe(self, key: str, kind: str, latest: bool = False,
-                   only_if: threading.Event | None = None) -> object:  # fmt: skip
-        subscriber = self.shell.session.declare_subscriber(key, zenoh.handlers.RingChannel(RING))
-        put = self.mailbox.put_latest if latest else self.mailbox.put
-
-        def drain() -> None:
+        def drain_state() -> None:
             while True:
                 try:
-                    sample = subscriber.recv()
+                    sample = state.recv()
                 except Exception:  # the session closed
                     return
-                if only_if is None or only_if.is_set():
-                    put(kind, sample.payload.to_bytes())
+                if self._watching.is_set():
+                    mailbox.put_latest("state", sample.payload.to_bytes())
 
-        threading.Thread(target=drain, name=f"dashboard:{kind}", daemon=True).start()
-        return subscriber
+        threading.Thread(target=drain_state, name="dashboard:state", daemon=True).start()
+
+    def _latest(self, kind: str) -> Callable[[zenoh.Sample], None]:
+        return lambda sample: self.mailbox.put_latest(kind, sample.payload.to_bytes())
+
+    def _each(self, kind: str) -> Callable[[zenoh.Sample], None]:
+        return lambda sample: self.mailbox.put(kind, sample.payload.to_bytes())
 
     def watch_state(self, on: bool) -> None:
         """Pass sim/state on, or stop (called from the web side's thread)."""
@@ -184,6 +186,8 @@ class Feeds:
 
     def close(self) -> None:
         self._watching.clear()
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
 
 
 def serve(shell: Shell, sock: socket.socket, host: str, password: str | None) -> int:

@@ -10,7 +10,7 @@ const LAYERS = ["laser", "path", "targets", "plan", "regions", "exits", "doors",
                 "conveyors", "occupancy"];
 const view = {
   world: null, actions: {}, state: null, path: [], tasks: [], plan: null, model: null,
-  occupancy: null, run: null, decisions: 0, feedLimit: 60, pathLimit: 20000,
+  occupancy: null, run: null, decisions: 0, feedLimit: 200, pathLimit: 20000,
   selected: null, shown: null, drag: null, layers: {}, asked: 0, waiting: 0,
 };
 const $ = (id) => document.getElementById(id);
