@@ -29,6 +29,7 @@ from typing import Any
 import msgspec
 import zenoh
 
+from bench.cpu import cores, cpu_seconds, stat_fields
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.keys import Keys
@@ -84,19 +85,11 @@ class Published:
         self.subscriber.undeclare()
 
 
-def _stat(pid: int) -> list[str] | None:
-    try:
-        text = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return text.rpartition(")")[2].split()
-
-
 def browser_pids() -> list[int]:
     """The processes under this one that are the browser's (the driver's children)."""
     parents: dict[int, int] = {}
     for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and (fields := _stat(int(entry.name))) is not None:
+        if entry.name.isdigit() and (fields := stat_fields(int(entry.name))) is not None:
             parents[int(entry.name)] = int(fields[1])
     mine: set[int] = set()
     frontier = {os.getpid()}
@@ -104,22 +97,6 @@ def browser_pids() -> list[int]:
         frontier = {pid for pid, parent in parents.items() if parent in frontier} - mine
         mine |= frontier
     return [pid for pid in mine if b"chrom" in Path(f"/proc/{pid}/cmdline").read_bytes()[:200]]
-
-
-def cpu_seconds(pids: list[int]) -> dict[int, float]:
-    """User and system CPU time each process has used so far."""
-    ticks = os.sysconf("SC_CLK_TCK")
-    used = {}
-    for pid in pids:
-        fields = _stat(pid)
-        if fields is not None:
-            used[pid] = (int(fields[11]) + int(fields[12])) / ticks
-    return used
-
-
-def cores(before: dict[int, float], after: dict[int, float], seconds: float) -> float:
-    """Cores used between two readings by the processes of the second (new ones wholly)."""
-    return sum(t - before.get(pid, 0.0) for pid, t in after.items()) / seconds
 
 
 def decisions(session: zenoh.Session, keys: Keys) -> int:

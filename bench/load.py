@@ -1,9 +1,12 @@
 """Benchmark: the Why service under load. While the robot travels (hunter-10's paper230, or a
 generated floor when the team's shared folder is absent), 16 client processes each ask 300
 `question=all` for random stored decisions. Prints queries per second, latency (median, p99,
-max), errors, and the robot's decision rate without and with the load; writes JSON.
+max), errors, the robot's decision rate just before and during the load, and the cores each
+process used; writes JSON. A burst lasts a few seconds, so it runs several rounds (a robot's
+rate over seconds swings with what it meets) and reports each and their median.
 
-Run: `.venv/bin/python -m bench.load [--clients 16] [--queries 300]`."""
+Run: `.venv/bin/python -m bench.load [--rounds 3] [--clients 16] [--queries 300]
+[--robot-priority realtime|high|normal]`."""
 
 from __future__ import annotations
 
@@ -12,17 +15,22 @@ import json
 import os
 import platform
 import random
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import msgspec
 
+from bench.cpu import cores_each, cpu_seconds
 from bench.results import latency, write_results
 from bench.worlds import bench_world
+from common.priority import PRIORITIES
 from common.records import RunInfo
+from services.ops.deploy import Stack
 from services.ops.launch import client
 from services.ops.stack import StackOptions, free_port
 from services.ops.watch import watched
@@ -71,12 +79,92 @@ def rate(session: object, robot: str, seconds: float) -> float:
     return (decisions(session, robot) - first) / (time.monotonic() - began)
 
 
+def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[str, Any]:
+    """The robot's rate alone, then under one burst of the clients; latencies and cores."""
+    robot = stack.options.robot
+    stack.folder.load()
+    services = stack.folder.pids()
+    before, began = cpu_seconds(list(services.values())), time.monotonic()
+    quiet = rate(session, robot, args.quiet)
+    alone = cores_each(services, before, cpu_seconds(list(services.values())),
+                       time.monotonic() - began)  # fmt: skip
+    last = decisions(session, robot)
+    command = [sys.executable, "-m", "bench.load", "--client", stack.endpoint, robot,
+               str(args.queries)]  # fmt: skip
+    procs = [subprocess.Popen([*command, str(seed), str(last)], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True)
+             for seed in range(args.clients)]  # fmt: skip
+    try:
+        for p in procs:  # every client started and connected before the load begins
+            assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+        named = {**services, **{f"client-{i}": p.pid for i, p in enumerate(procs)}}
+        before = cpu_seconds(list(named.values()))
+        first, go = decisions(session, robot), time.monotonic()
+        for p in procs:
+            assert p.stdin is not None
+            p.stdin.write("go\n")
+            p.stdin.flush()
+        outputs = []
+        for p in procs:  # each client's figures, read before it exits (its CPU time with it)
+            assert p.stdout is not None
+            outputs.append(json.loads(p.stdout.readline()))
+        span = time.monotonic() - go
+        loaded = (decisions(session, robot) - first) / span
+        during = cores_each(named, before, cpu_seconds(list(named.values())), span)
+    except BaseException:
+        for p in procs:
+            p.kill()
+        raise
+    finally:
+        for p in procs:
+            p.communicate(timeout=60)
+    wall = max(o["ended"] for o in outputs) - min(o["began"] for o in outputs)
+    samples = [s for o in outputs for s in o["samples"]]
+    figures = latency(samples)
+    figures["max_ms"] = max(samples)
+    clients = sum(v for k, v in during.items() if k.startswith("client-"))
+    return {
+        "over_decisions": last, "queries": len(samples),
+        "errors": sum(o["errors"] for o in outputs), "queries_per_s": len(samples) / wall,
+        "latency": figures, "samples": samples,
+        "robot_decisions_per_s": {"alone": quiet, "under_load": loaded,
+                                  "kept": loaded / quiet if quiet else 0.0},
+        "cores_robot_alone": alone,
+        "cores_during_load": {**{k: v for k, v in during.items() if not k.startswith("client-")},
+                              "clients": clients},
+    }  # fmt: skip
+
+
+def say(label: str, r: dict[str, Any]) -> None:
+    robot, lat = r["robot_decisions_per_s"], r["latency"]
+    print(f"{label}: {r['queries']} queries = {r['queries_per_s']:.0f} queries/s, "
+          f"{r['errors']} errors; latency median {lat['median_ms']:.2f} ms, p99 "
+          f"{lat['p99_ms']:.2f} ms, max {lat['max_ms']:.1f} ms; robot {robot['alone']:.0f} -> "
+          f"{robot['under_load']:.0f} decisions/s ({100 * robot['kept']:.0f}% kept)")  # fmt: skip
+    for name in ("cores_robot_alone", "cores_during_load"):
+        print(f"  {name.replace('_', ' ')}: " + ", ".join(
+            f"{k} {v:.2f}" for k, v in r[name].items() if k != "supervisor"))  # fmt: skip
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=3, help="bursts, each after a quiet spell")
     parser.add_argument("--clients", type=int, default=16)
-    parser.add_argument("--queries", type=int, default=300, help="per client")
+    parser.add_argument("--queries", type=int, default=300, help="per client and round")
+    parser.add_argument(
+        "--quiet",
+        type=float,
+        default=8.0,
+        help="seconds the robot's rate alone is measured before each burst",
+    )
     parser.add_argument("--stored", type=int, default=3000,
                         help="decisions to wait for before the load starts")  # fmt: skip
+    parser.add_argument(
+        "--robot-priority",
+        choices=PRIORITIES,
+        default="realtime",
+        help="the robot's control loop's scheduling (up --robot-priority)",
+    )
     parser.add_argument("--out", default="bench/results/load.json")
     parser.add_argument("--client", nargs=5, metavar=("ENDPOINT", "ROBOT", "N", "SEED", "LAST"),
                         help=argparse.SUPPRESS)  # fmt: skip
@@ -85,53 +173,52 @@ def main() -> int:
         endpoint, robot, count, seed, last = args.client
         return run_client(endpoint, robot, int(count), int(seed), int(last))
     world, targets = bench_world()
-    options = StackOptions(port=free_port(), robot="load", world=world, targets=targets)
+    options = StackOptions(port=free_port(), robot="load", world=world, targets=targets,
+                           robot_priority=args.robot_priority)  # fmt: skip
+    rounds: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as folder, watched(options, Path(folder), {}) as (
         stack, watch,
     ):  # fmt: skip
-        session = watch.session
         print(f"waiting for {args.stored} decisions on {world} ...", file=sys.stderr, flush=True)
         deadline = time.monotonic() + 900
-        while (made := decisions(session, options.robot)) < args.stored:
+        while (made := decisions(watch.session, options.robot)) < args.stored:
             assert time.monotonic() < deadline, f"only {made} decisions"
             time.sleep(0.5)  # polling the controller's progress
-        quiet = rate(session, options.robot, 10.0)
-        last = decisions(session, options.robot)
-        print(f"robot alone: {quiet:.0f} decisions/s; {args.clients} clients x {args.queries} "
-              f"queries over decisions 1..{last} ...", file=sys.stderr, flush=True)  # fmt: skip
-        command = [sys.executable, "-m", "bench.load", "--client", stack.endpoint,
-                   options.robot, str(args.queries)]  # fmt: skip
-        procs = [subprocess.Popen([*command, str(seed), str(last)], stdin=subprocess.PIPE,
-                                  stdout=subprocess.PIPE, text=True)
-                 for seed in range(args.clients)]  # fmt: skip
-        for p in procs:  # every client started and connected before the load begins
-            assert p.stdout is not None and p.stdout.readline().strip() == "ready"
-        first = decisions(session, options.robot)
-        go = time.monotonic()
-        for p in procs:
-            assert p.stdin is not None
-            p.stdin.write("go\n")
-            p.stdin.flush()
-        outputs = [json.loads(p.communicate(timeout=900)[0]) for p in procs]
-        loaded = (decisions(session, options.robot) - first) / (time.monotonic() - go)
-    wall = max(o["ended"] for o in outputs) - min(o["began"] for o in outputs)
-    samples = [s for o in outputs for s in o["samples"]]
-    errors = sum(o["errors"] for o in outputs)
-    figures = latency(samples)
-    figures["max_ms"] = max(samples)
-    total = len(samples)
+        for n in range(args.rounds):
+            rounds.append(one_round(stack, watch.session, args))
+            say(f"round {n + 1} of {args.rounds}", rounds[-1])
+    every = [s for r in rounds for s in r.pop("samples")]
+    figures = latency(every)
+    figures["max_ms"] = max(every)
+
+    def middle(*path: str) -> float:
+        values = []
+        for r in rounds:
+            value: Any = r
+            for key in path:
+                value = value[key]
+            values.append(value)
+        return float(statistics.median(values))
+
+    summary = {
+        "queries": len(every), "errors": sum(r["errors"] for r in rounds),
+        "queries_per_s": middle("queries_per_s"), "latency": figures,
+        "robot_decisions_per_s": {
+            "alone": middle("robot_decisions_per_s", "alone"),
+            "under_load": middle("robot_decisions_per_s", "under_load"),
+            "kept": middle("robot_decisions_per_s", "kept"),
+        },
+    }  # fmt: skip
     results = {
         "benchmark": "load", "python": platform.python_version(), "cpus": os.cpu_count(),
-        "world": world, "clients": args.clients, "queries": total, "errors": errors,
-        "queries_per_s": total / wall, "latency": figures,
-        "robot_decisions_per_s": {"alone": quiet, "under_load": loaded,
-                                  "kept": loaded / quiet if quiet else 0.0},
+        "world": world, "robot_priority": args.robot_priority, "clients": args.clients,
+        "queries_per_client": args.queries, **summary, "rounds": rounds,
     }  # fmt: skip
-    print(f"{total} queries from {args.clients} clients in {wall:.1f} s = "
-          f"{total / wall:.0f} queries/s, {errors} errors; latency median "
-          f"{figures['median_ms']:.2f} ms, p99 {figures['p99_ms']:.2f} ms, max "
-          f"{figures['max_ms']:.1f} ms; robot {quiet:.0f} -> {loaded:.0f} decisions/s "
-          f"({100 * loaded / quiet if quiet else 0:.0f}% kept)")  # fmt: skip
+    robot = summary["robot_decisions_per_s"]
+    print(f"overall ({args.rounds} rounds; medians of the rounds, latency over all "
+          f"{len(every)} queries): {summary['queries_per_s']:.0f} queries/s, "
+          f"{summary['errors']} errors; latency median {figures['median_ms']:.2f} ms, p99 "
+          f"{figures['p99_ms']:.2f} ms; robot kept {100 * robot['kept']:.0f}%")  # fmt: skip
     write_results(args.out, results)
     return 0
 

@@ -29,6 +29,7 @@ import msgspec
 import zenoh
 
 from common.exit_codes import NO_ROUTER, OK
+from common.priority import run_normally
 from common.records import ErrorReply
 from common.requests import (
     JSON,
@@ -288,13 +289,16 @@ class Shell:
 
     # ----------------------------------------------------------------- Zenoh resources
 
-    def serve(self, key: str, handler: Handler, *, workers: int = 2) -> None:
+    def serve(self, key: str, handler: Handler, *, workers: int = 2, ahead: bool = False) -> None:
         """Answer every query on `key` with `handler`, on `workers` threads, so that one slow
-        request does not hold the others."""
+        request does not hold the others. Only an `ahead` key (one of the robot's control
+        loop) keeps the priority the service may have raised (common/priority.py)."""
         queryable = self.session.declare_queryable(key)
         label = f"{self.name}:{key.rsplit('/', 2)[-2]}/{key.rsplit('/', 1)[-1]}"
 
         def work() -> None:
+            if not ahead:
+                run_normally()
             while True:
                 try:
                     query = queryable.recv()

@@ -19,6 +19,7 @@ import msgspec
 from common.clients.sim import SimClient
 from common.exit_codes import OK, USAGE
 from common.occupancy import save_occupancy
+from common.priority import add_priority_argument, apply_priority
 from common.records import DecisionRecord, SensorState, TaskEvent
 from common.shell import Shell, configure_logging, run_service
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
@@ -41,6 +42,7 @@ log = logging.getLogger("whynav.controller")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_zenoh_arguments(parser, service=True)
+    add_priority_argument(parser)
     parser.add_argument(
         "--targets", default="default",
         help="a target set of the simulator's world (default: default) or a file of 'x y' lines",
@@ -77,6 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     configure_logging("controller")
+    log.info("%s", apply_priority(args.priority))  # before Zenoh starts its threads
     profile = load_controller_profile(args.profile)
     if args.decision_limit is not None:
         profile = tuned(profile, decision_limit=args.decision_limit)

@@ -19,6 +19,7 @@ import msgspec
 
 from common.exit_codes import FAILED, IN_USE, INTERRUPTED, OK, TIMEOUT, USAGE
 from common.keys import DEFAULT_ROBOT
+from common.priority import PRIORITIES
 from common.units import positive
 from common.zenoh_conf import DEFAULT_PORT, _endpoint_argument, robot_name
 from services.controller.profile import PROFILES as CONTROLLER_PROFILES
@@ -110,6 +111,12 @@ def add_up_arguments(parser: argparse.ArgumentParser) -> None:
         help="pace the robot at FACTOR times real time (0.5: half speed); implies --realtime",
     )
     parser.add_argument(
+        "--robot-priority", choices=PRIORITIES, default="realtime",
+        help="scheduling of the robot's control loop (sim and controller): realtime keeps "
+        "its pace on a busy machine, high is nice -10; both need root or CAP_SYS_NICE, "
+        "without which the services say so and run normally (default: %(default)s)",
+    )  # fmt: skip
+    parser.add_argument(
         "--profile",
         default="plan",
         choices=CONTROLLER_PROFILES,
@@ -165,6 +172,7 @@ def options_from(args: argparse.Namespace) -> StackOptions:
         secure=args.secure,
         http=None if args.no_dashboard else args.http,
         http_host=args.http_host,
+        robot_priority=args.robot_priority,
     )
 
 

@@ -17,6 +17,7 @@ from types import FrameType
 import zenoh
 
 from common.exit_codes import IN_USE, OK, USAGE
+from common.priority import add_priority_argument, apply_priority
 from common.shell import configure_logging, quiet_zenoh_logs
 from common.zenoh_conf import (
     DEFAULT_ROUTER,
@@ -48,6 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="start from this Zenoh JSON5 configuration (mode router or unset), e.g. a "
         "secured deployment's router.json5",
     )  # fmt: skip
+    add_priority_argument(parser, default="normal")  # it carries the control loop's messages
 
 
 def configure(
@@ -98,6 +100,7 @@ def serve(
 
 def main(args: argparse.Namespace) -> int:
     configure_logging("router")
+    log.info("%s", apply_priority(args.priority))  # before Zenoh starts its threads
     try:
         listen = [endpoint(e) for e in args.listen] if args.listen else None
         connect = [endpoint(e) for e in args.connect]

@@ -19,6 +19,7 @@ from typing import Any, Final
 import msgspec
 
 from common.keys import DEFAULT_ROBOT
+from common.priority import Priority
 from common.zenoh_conf import DEFAULT_PORT
 from services.ops.secure import SecureDeployment
 
@@ -62,6 +63,8 @@ class StackOptions:
     #: The live view's HTTP port (0: a free one, chosen at start), or None: no live view.
     http: int | None = None
     http_host: str = "127.0.0.1"
+    #: The scheduling of the robot's control loop (the sim and the controller).
+    robot_priority: Priority = "realtime"
 
     @property
     def endpoint(self) -> str:
@@ -108,8 +111,9 @@ def make_plan(
 
     world = ["--world", options.world] if options.world else []
     pace = ["--speed", str(options.speed)] if options.speed else []
+    ahead = ["--priority", options.robot_priority]
     every = {
-        "sim": ["sim", *joining("sim"), *world, *pace],
+        "sim": ["sim", *joining("sim"), *world, *pace, *ahead],
         "spatial_model": ["spatial-model", *joining("spatial_model"), "--run-dir",
                           str(run_folder / "model")],
         "why": ["why", *joining("why"), "--profile", options.why_profile, "--run-dir",
@@ -120,7 +124,7 @@ def make_plan(
                         if secure is not None else [])],
         "controller": ["controller", *joining("controller"), "--targets", options.targets,
                        "--seed", str(options.seed), "--run-dir", str(run_folder / "controller"),
-                       "--run", run, "--linger", "--profile", options.profile,
+                       "--run", run, "--linger", "--profile", options.profile, *ahead,
                        *(["--first", str(options.first)] if options.first else [])],
     }  # fmt: skip
     commands: dict[str, list[str]] = {}
@@ -129,6 +133,10 @@ def make_plan(
             commands["router"] = ["router", "--config", str(secure.router_config)]
         else:
             commands["router"] = ["router", "--listen", endpoint]
+        # the control loop's round trips pass through it, and so does everyone's traffic:
+        # ahead of ordinary processes, but not of the loop itself
+        routing = "normal" if options.robot_priority == "normal" else "high"
+        commands["router"] += ["--priority", routing]
     for name in options.services:
         commands[name] = every[name]
     ops = str(secure.configs["ops"]) if secure is not None else None

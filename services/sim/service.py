@@ -18,6 +18,7 @@ import msgspec
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, action_set_names, parse_action
 from common.exit_codes import USAGE
+from common.priority import add_priority_argument, apply_priority
 from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
 from common.shell import Shell, configure_logging, run_service
@@ -38,6 +39,7 @@ log = logging.getLogger("whynav.sim")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file or shipped world name (default: office)")
     add_zenoh_arguments(parser, service=True)
+    add_priority_argument(parser)
     parser.add_argument(
         "--actions", default="paper", choices=action_set_names(),
         help="the robot's action set (default: %(default)s)",
@@ -190,6 +192,7 @@ class SimService:
 
 def main(args: argparse.Namespace) -> int:
     configure_logging("sim")
+    log.info("%s", apply_priority(args.priority))  # before Zenoh starts its threads
     try:
         world = load_world(args.world) if args.world else default_world()
     except WorldError as e:
@@ -227,7 +230,7 @@ def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
         keys.sim_scan: service.scan,
     }
     for key, handler in routes.items():
-        shell.serve(key, handler)
+        shell.serve(key, handler, ahead=key == keys.sim_act)  # acting is the control loop
     shell.announce()
     service.publish(sim.state)
     log.info("serving %s on %s (world %s)", keys.prefix, shell.options.router, sim.world.name)
