@@ -4,17 +4,24 @@ new, never half of either."""
 from __future__ import annotations
 
 import os
+import secrets
 from pathlib import Path
 
 
-def write_atomically(path: str | Path, data: bytes) -> Path:
-    """Write `data` beside `path`, flush it to disk, then rename it over `path`."""
+def write_atomically(path: str | Path, data: bytes, *, mode: int = 0o666) -> Path:
+    """Write `data` beside `path` (created with `mode`, less the umask: 0o600 keeps it
+    private from its first byte), flush it to disk, then rename it over `path`."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, mode)
+    try:
+        with os.fdopen(fd, "wb") as out:
+            out.write(data)
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
     return path

@@ -14,6 +14,8 @@ from collections import OrderedDict, deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from common.files import write_atomically
+
 #: The file `up --secure` keeps the password in, beside the deployment's other secrets.
 PASSWORD_FILE = "dashboard-web.password"
 #: A password made here: 24 random URL-safe characters (144 bits).
@@ -32,15 +34,7 @@ def ensure_password(path: Path) -> str:
     if not path.exists():
         path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
         password = secrets.token_urlsafe(_MADE_BYTES)
-        temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-        fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-        try:
-            with os.fdopen(fd, "w") as out:
-                out.write(password + "\n")
-            os.replace(temporary, path)
-        except BaseException:
-            temporary.unlink(missing_ok=True)
-            raise
+        write_atomically(path, (password + "\n").encode(), mode=0o600)
         return password
     if not path.is_file():
         raise PasswordError(f"{path}: is not a file")

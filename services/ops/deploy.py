@@ -37,6 +37,7 @@ from services.ops.stack import (
     log_tail,
     make_plan,
     port_in_use,
+    scheduling,
     spawn,
     stop_pid,
 )
@@ -579,7 +580,9 @@ def main_status(args: argparse.Namespace) -> int:
             mark = "running" if live.get(name) else entry.get("state", "stopped")
             restarts = entry.get("restarts", 0)
             again = f", restarted {restarts} time{'s' * (restarts != 1)}" if restarts else ""
-            print(f"  {name:14s} {mark} (pid {entry.get('pid')}{again})")
+            pid = entry.get("pid")
+            how = scheduling(int(pid)) if live.get(name) and pid else ""
+            print(f"  {name:14s} {mark} (pid {pid}{', ' + how if how else ''}{again})")
     if not any_running:
         which = f"on port {args.port} " if args.port else ""
         print(f"nothing whynav started {which}is running")

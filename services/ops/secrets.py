@@ -24,6 +24,8 @@ from cryptography.hazmat.primitives import hashes, serialization
 from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
+from common.files import write_atomically
+
 #: Names every router certificate answers to, so that `tls/localhost:P` and
 #: `tls/127.0.0.1:P` both verify.
 LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1")
@@ -139,15 +141,7 @@ def _owner_only(path: Path, mode: int, tell: Say) -> None:
 
 def write_private(path: Path, data: bytes) -> None:
     """Write `data` so that no other user can ever read it, replacing `path` atomically."""
-    temporary = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-    try:
-        with os.fdopen(fd, "wb") as out:
-            out.write(data)
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    write_atomically(path, data, mode=0o600)
 
 
 def _read_text(path: Path) -> str | None:

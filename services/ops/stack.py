@@ -18,6 +18,7 @@ from typing import Any, Final
 
 import msgspec
 
+from common.files import write_atomically
 from common.keys import DEFAULT_ROBOT
 from common.priority import Priority
 from common.zenoh_conf import DEFAULT_PORT
@@ -179,10 +180,7 @@ class Folder:
 
     def save(self, **changes: Any) -> None:
         self.state.update(changes)
-        self.path.mkdir(parents=True, exist_ok=True)
-        tmp = self.state_file.with_suffix(".tmp")
-        tmp.write_text(json.dumps(self.state, indent=2))
-        os.replace(tmp, self.state_file)
+        write_atomically(self.state_file, json.dumps(self.state, indent=2).encode())
 
     def runs(self) -> list[str]:
         """Run ids kept here, oldest first."""
@@ -239,6 +237,19 @@ def spawn(args: list[str], log: Path, *, stdin: int | None = subprocess.DEVNULL,
             stdin=stdin, start_new_session=detached,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )  # fmt: skip
+
+
+def scheduling(pid: int) -> str:
+    """How the kernel schedules a process's main thread, in a word or two: "realtime",
+    "nice -10"; "" for ordinary (or when it cannot be read)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+        nice, policy = int(fields[16]), int(fields[38])
+    except (OSError, IndexError, ValueError):
+        return ""
+    if policy in (1, 2):  # SCHED_FIFO, SCHED_RR
+        return "realtime"
+    return f"nice {nice}" if nice else ""
 
 
 def stop_pid(pid: int, deadline: float = 5.0, *, is_child: bool = False) -> bool:

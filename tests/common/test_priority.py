@@ -76,10 +76,7 @@ def test_high_is_a_nice_of_minus_ten() -> None:
 
 
 def test_without_the_privilege_it_runs_normally_and_says_why() -> None:
-    if privileged():
-        seen = probe("realtime", as_nobody=True)
-    else:
-        seen = probe("realtime")
+    seen = probe("realtime", as_nobody=privileged())
     assert seen["got"] == "normal"
     assert seen["main"][0] == os.SCHED_OTHER  # type: ignore[index]
     assert "needs root or CAP_SYS_NICE" in str(seen["said"])

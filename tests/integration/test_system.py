@@ -202,7 +202,10 @@ def test_the_deploy_scripts_start_report_and_stop() -> None:
         assert "whynav ask why" in started.stdout
         status = script("status")
         assert f"runs/up-{port}" in status.stdout
-        assert re.search(r"why\s+running", status.stdout), status.stdout
+        assert re.search(r"why\s+running \(pid \d+\)", status.stdout), status.stdout
+        if os.geteuid() == 0:  # the control loop ahead; the router ahead of the rest
+            assert re.search(r"sim\s+running \(pid \d+, realtime", status.stdout), status.stdout
+            assert re.search(r"router\s+running \(pid \d+, nice -10", status.stdout)
         again = script("up", "--port", port)
         assert again.returncode == IN_USE and "already runs" in again.stderr
     finally:
