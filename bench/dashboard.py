@@ -11,7 +11,8 @@
 3. With --screenshot FILE, a picture of the page during a run of the default office (the
    learned model, the path, the reached targets, a decision's answer), for docs/dashboard.md.
 
-Run: `.venv/bin/python -m bench.dashboard [--windows 3] [--window 10] [--screenshot FILE]`."""
+Run: `.venv/bin/python -m bench.dashboard [--windows 3] [--window 10] [--screenshot FILE]
+[--robot-priority realtime|high|normal]`."""
 
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ from bench.cpu import cores, cpu_seconds, stat_fields
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.keys import Keys
+from common.priority import PRIORITIES
 from common.records import RunInfo
 from common.shell import open_client
 from common.zenoh_conf import client_config
@@ -118,7 +120,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
 
     world, targets = bench_world()
     options = StackOptions(port=free_port(), robot="livebench", world=world, targets=targets,
-                           http=0)  # fmt: skip
+                           http=0, robot_priority=args.robot_priority)  # fmt: skip
     keys = Keys(options.robot)
     held: dict[str, Any] = {}
     with sync_playwright() as driver, tempfile.TemporaryDirectory() as folder:
@@ -170,7 +172,8 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     quiet, watched = statistics.fmean(closed), statistics.fmean(opened)
     return {
         "benchmark": "dashboard", "python": platform.python_version(), "cpus": os.cpu_count(),
-        "world": world, "latency_window_s": args.latency, "decisions_published": made,
+        "world": world, "robot_priority": args.robot_priority,
+        "latency_window_s": args.latency, "decisions_published": made,
         "decisions_shown": len(samples), "latency": figures,
         "robot_decisions_per_s": {"page_closed": closed, "page_open": opened,
                                   "closed_mean": quiet, "open_mean": watched,
@@ -217,6 +220,12 @@ def main() -> int:
                         help="only take a picture of the page during a run")  # fmt: skip
     parser.add_argument("--reached", type=int, default=4,
                         help="targets reached before the picture is taken")  # fmt: skip
+    parser.add_argument(
+        "--robot-priority",
+        choices=PRIORITIES,
+        default="realtime",
+        help="the robot's control loop's scheduling (up --robot-priority)",
+    )
     parser.add_argument("--out", default="bench/results/dashboard.json")
     args = parser.parse_args()
     if not Path(CHROMIUM).exists():
