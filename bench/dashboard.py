@@ -7,11 +7,13 @@
    performance.timeOrigin + performance.now()). Prints median and p99; the goal: median
    <= 100 ms.
 2. The robot's decision rate with the page closed and open, in alternating windows of the
-   same run (the live view service runs throughout); the goal: at most 10% slower.
+   same run (the live view service runs throughout), closed first and last, each open window
+   set against the closed ones on either side (the rate drifts with the floor); the goal: at
+   most 10% slower.
 3. With --screenshot FILE, a picture of the page during a run of the default office (the
    learned model, the path, the reached targets, a decision's answer), for docs/dashboard.md.
 
-Run: `.venv/bin/python -m bench.dashboard [--windows 3] [--window 10] [--screenshot FILE]
+Run: `.venv/bin/python -m bench.dashboard [--windows 5] [--window 10] [--screenshot FILE]
 [--robot-priority realtime|high|normal]`."""
 
 from __future__ import annotations
@@ -166,16 +168,23 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
                 print(f"  window {window + 1}: {closed[-1]:.0f} decisions/s closed, "
                       f"{opened[-1]:.0f} open (live view and browser: {cpu_closed[-1]:.2f} and "
                       f"{cpu_open[-1]:.2f} cores)", file=sys.stderr, flush=True)  # fmt: skip
+            closed.append(rate(session, keys, args.window))  # the last open one's other side
+            print(f"  and closed again: {closed[-1]:.0f} decisions/s", file=sys.stderr,
+                  flush=True)  # fmt: skip
             session.close()
         browser.close()
     figures = latency(samples) if samples else {}
-    quiet, watched = statistics.fmean(closed), statistics.fmean(opened)
+    # The robot's rate drifts with the part of the floor it is in: each open window is set
+    # against the closed ones on either side of it, which cancels a steady drift.
+    around = [(closed[i] + closed[i + 1]) / 2 for i in range(len(opened))]
+    quiet, watched = statistics.fmean(around), statistics.fmean(opened)
     return {
         "benchmark": "dashboard", "python": platform.python_version(), "cpus": os.cpu_count(),
         "world": world, "robot_priority": args.robot_priority,
         "latency_window_s": args.latency, "decisions_published": made,
         "decisions_shown": len(samples), "latency": figures,
         "robot_decisions_per_s": {"page_closed": closed, "page_open": opened,
+                                  "closed_around_each_open": around,
                                   "closed_mean": quiet, "open_mean": watched,
                                   "slower_percent": 100 * (1 - watched / quiet) if quiet else 0},
         "cores_used_by_view_and_browser": {"page_closed": cpu_closed, "page_open": cpu_open},
@@ -214,7 +223,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--latency", type=float, default=20.0,
                         help="seconds of the latency measurement")  # fmt: skip
-    parser.add_argument("--windows", type=int, default=3, help="closed/open window pairs")
+    parser.add_argument("--windows", type=int, default=5,
+                        help="open windows, each between two closed")  # fmt: skip
     parser.add_argument("--window", type=float, default=10.0, help="seconds per window")
     parser.add_argument("--screenshot", type=Path, metavar="FILE",
                         help="only take a picture of the page during a run")  # fmt: skip
