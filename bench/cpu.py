@@ -3,16 +3,8 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-
-def stat_fields(pid: int) -> list[str] | None:
-    """/proc/PID/stat after the command name (field 3 onward), or None if it is gone."""
-    try:
-        text = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return text.rpartition(")")[2].split()
+from services.ops.stack import proc_stat
 
 
 def cpu_seconds(pids: list[int]) -> dict[int, float]:
@@ -20,7 +12,7 @@ def cpu_seconds(pids: list[int]) -> dict[int, float]:
     ticks = os.sysconf("SC_CLK_TCK")
     used = {}
     for pid in pids:
-        fields = stat_fields(pid)
+        fields = proc_stat(pid)
         if fields is not None:
             used[pid] = (int(fields[11]) + int(fields[12])) / ticks
     return used

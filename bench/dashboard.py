@@ -32,7 +32,7 @@ from typing import Any
 import msgspec
 import zenoh
 
-from bench.cpu import cores, cpu_seconds, stat_fields
+from bench.cpu import cores, cpu_seconds
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.keys import Keys
@@ -41,7 +41,7 @@ from common.records import RunInfo
 from common.shell import open_client
 from common.zenoh_conf import client_config
 from services.ops.deploy import Stack, running
-from services.ops.stack import StackOptions, free_port
+from services.ops.stack import StackOptions, free_port, proc_stat
 
 CHROMIUM = "/usr/bin/chromium"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -93,7 +93,7 @@ def browser_pids() -> list[int]:
     """The processes under this one that are the browser's (the driver's children)."""
     parents: dict[int, int] = {}
     for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and (fields := stat_fields(int(entry.name))) is not None:
+        if entry.name.isdigit() and (fields := proc_stat(int(entry.name))) is not None:
             parents[int(entry.name)] = int(fields[1])
     mine: set[int] = set()
     frontier = {os.getpid()}

@@ -214,16 +214,25 @@ class Folder:
 # ----------------------------------------------------------------------------- processes
 
 
+def proc_stat(pid: int) -> list[str] | None:
+    """/proc/PID/stat after the command name (its field 3, the state, onward), or None if
+    the process is gone (the name is cut off first: it may hold spaces and brackets)."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except (OSError, ValueError):
+        return None
+    return text.rpartition(")")[2].split()
+
+
 def is_ours(pid: int) -> bool:
     """The pid runs and is a whynav process (not one the system has given to another)."""
     try:
         os.kill(pid, 0)
         cmdline = Path(f"/proc/{pid}/cmdline").read_bytes()
-        status = Path(f"/proc/{pid}/stat").read_text()
     except (OSError, ValueError):
         return False
-    zombie = status.rpartition(")")[2].split()[:1] == ["Z"]
-    return MARK.encode() in cmdline and not zombie
+    fields = proc_stat(pid)
+    return fields is not None and MARK.encode() in cmdline and fields[:1] != ["Z"]
 
 
 def spawn(args: list[str], log: Path, *, stdin: int | None = subprocess.DEVNULL,
@@ -242,11 +251,10 @@ def spawn(args: list[str], log: Path, *, stdin: int | None = subprocess.DEVNULL,
 def scheduling(pid: int) -> str:
     """How the kernel schedules a process's main thread, in a word or two: "realtime",
     "nice -10"; "" for ordinary (or when it cannot be read)."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
-        nice, policy = int(fields[16]), int(fields[38])
-    except (OSError, IndexError, ValueError):
+    fields = proc_stat(pid)
+    if fields is None or len(fields) < 39:
         return ""
+    nice, policy = int(fields[16]), int(fields[38])
     if policy in (1, 2):  # SCHED_FIFO, SCHED_RR
         return "realtime"
     return f"nice {nice}" if nice else ""
