@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from common.records import Explanation, OccupancyGrid, RunInfo, SensorState, TaskEvent
+from services.dashboard.feed import Feed
 from services.dashboard.views import (
     DecisionView,
     ModelView,
@@ -53,7 +54,7 @@ class Outbox:
 
     limits: Limits
     state: dict[str, Any] | None = None
-    feed: deque[dict[str, Any]] = field(default_factory=deque)
+    feed: Feed = field(init=False)
     path: list[list[float]] = field(default_factory=list)
     tasks: list[dict[str, Any]] = field(default_factory=list)
     plan_changed: bool = False
@@ -70,12 +71,10 @@ class Outbox:
     dirty: bool = True
 
     def __post_init__(self) -> None:
-        self.feed = deque(maxlen=self.limits.feed)
+        self.feed = Feed(self.limits.feed)
 
     def add_feed(self, item: dict[str, Any]) -> None:
-        if len(self.feed) == self.feed.maxlen:
-            self.skipped += 1
-        self.feed.append(item)
+        self.skipped += self.feed.add(item)
         self.dirty = True
 
     def add_reply(self, message: dict[str, Any]) -> None:
@@ -122,7 +121,7 @@ class LiveView:
         self.run: str = ""
         self.run_info: dict[str, Any] | None = None
         self.state: dict[str, Any] | None = None
-        self.feed: deque[dict[str, Any]] = deque(maxlen=self.limits.feed)
+        self.feed = Feed(self.limits.feed)
         self.path: list[list[float]] = []
         self.tasks: deque[dict[str, Any]] = deque(maxlen=self.limits.tasks)
         self.plan: dict[str, Any] | None = None
@@ -334,7 +333,7 @@ class LiveView:
 
     def on_explanation(self, explanation: Explanation) -> dict[str, Any]:
         item = feed_item(explanation, self.words)
-        self.feed.append(item)
+        self.feed.add(item)
         self.decisions = max(self.decisions, explanation.decision)
         for outbox in self.outboxes:
             outbox.add_feed(item)

@@ -190,3 +190,14 @@ def test_the_mailbox_wakes_once_until_taken_and_keeps_the_newest_and_a_bounded_q
     assert mailbox.dropped == 2
     mailbox.put("task", b"x")
     assert wakes == [1, 1]
+
+
+def test_explanations_out_of_order_reach_the_page_in_id_order_and_once() -> None:
+    live = LiveView(Limits(feed=5))
+    page = opened(live)
+    for n in (6, 7, 8, 1, 2, 9, 7):
+        live.on_explanation(explained(n))
+    [frame] = live.take(page)  # type: ignore[arg-type]
+    assert [item["n"] for item in frame["feed"]] == [2, 6, 7, 8, 9]
+    assert frame["skipped"] == 1
+    assert [item["n"] for item in live.snapshot()["feed"]] == [2, 6, 7, 8, 9]

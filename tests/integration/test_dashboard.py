@@ -208,6 +208,28 @@ def test_a_page_opened_after_the_mission_gets_all_of_it(live: Live) -> None:
     assert not late.outside() and not late.errors
 
 
+def test_lines_arriving_late_take_their_place_by_id_once_and_the_oldest_go(live: Live) -> None:
+    """What the Why service explains in catch-up arrives after later decisions: the page
+    puts each line where its id says."""
+    url = live.stack.options.url
+    assert url is not None
+    other = open_page(live.browser, url)
+    page = other.page
+    page.wait_for_selector("#feed li[data-decision]")
+    held = feed_ids(page)
+    newest, limit = held[0], len(held) + 2
+    page.evaluate("limit => { view.feedLimit = limit; }", limit)
+    line = {"pose": [1.0, 2.0, 0.0], "action": "forward:1", "task": 0, "doing": "moving",
+            "tier": "tier3", "voted": True, "why": "late"}  # fmt: skip
+    late = [newest + 5, newest + 3, newest + 4, newest + 1, newest + 3, held[-1] - 1]
+    page.evaluate("([line, ids]) => ids.forEach(n => addFeed([{...line, n}]))", [line, late])
+    page.evaluate("([line, ids]) => addFeed(ids.map(n => ({...line, n})))",
+                  [line, [newest + 2, newest + 6]])  # fmt: skip
+    expected = [newest + k for k in range(6, 0, -1)] + held
+    assert feed_ids(page) == expected[:limit]
+    assert not other.errors
+
+
 def test_no_request_left_the_machine(live: Live) -> None:
     assert live.watched.requests, "the page asked for nothing at all"
     assert any(url.startswith("ws://127.0.0.1:") for url in live.watched.requests)

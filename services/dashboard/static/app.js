@@ -172,33 +172,51 @@ function tierWords(item) {
   return "tier 3: Advisors voted";
 }
 
+// Lines go newest first by decision id, not by arrival: explanations made while the Why
+// service catches up arrive after later ones. `items` come ascending by id (the server keeps
+// them so); those newer than the top line, the usual case, are put on in one go.
 function addFeed(items) {
   if (!items.length) return;
   const feed = $("feed");
+  const top = feed.firstElementChild ? Number(feed.firstElementChild.dataset.decision) : -Infinity;
   const fresh = document.createDocumentFragment();
   for (let i = items.length - 1; i >= 0; i--) {
-    const item = items[i];
-    const line = document.createElement("li");
-    line.dataset.decision = String(item.n);
-    line.dataset.pose = JSON.stringify(item.pose);
-    line.dataset.action = item.action;
-    if (view.selected === item.n) line.classList.add("selected");
-    const head = document.createElement("div");
-    head.className = "head";
-    const target = item.task === null || item.task === undefined ? "" : ` target ${item.task + 1}:`;
-    head.textContent = `#${item.n}${target} ${item.doing}`;
-    const tier = document.createElement("span");
-    tier.className = "tier";
-    tier.textContent = tierWords(item);
-    head.append(tier);
-    const why = document.createElement("div");
-    why.className = "why";
-    why.textContent = item.why;
-    line.append(head, why);
-    fresh.append(line);
+    if (items[i].n > top) fresh.append(feedLine(items[i]));
+    else placeLine(feed, feedLine(items[i]));
   }
   feed.prepend(fresh);
   while (feed.children.length > view.feedLimit) feed.lastElementChild.remove();
+}
+
+function placeLine(feed, line) {
+  const n = Number(line.dataset.decision);
+  for (const other of feed.children) {
+    const m = Number(other.dataset.decision);
+    if (m === n) { other.replaceWith(line); return; }
+    if (m < n) { feed.insertBefore(line, other); return; }
+  }
+  feed.append(line);
+}
+
+function feedLine(item) {
+  const line = document.createElement("li");
+  line.dataset.decision = String(item.n);
+  line.dataset.pose = JSON.stringify(item.pose);
+  line.dataset.action = item.action;
+  if (view.selected === item.n) line.classList.add("selected");
+  const head = document.createElement("div");
+  head.className = "head";
+  const target = item.task === null || item.task === undefined ? "" : ` target ${item.task + 1}:`;
+  head.textContent = `#${item.n}${target} ${item.doing}`;
+  const tier = document.createElement("span");
+  tier.className = "tier";
+  tier.textContent = tierWords(item);
+  head.append(tier);
+  const why = document.createElement("div");
+  why.className = "why";
+  why.textContent = item.why;
+  line.append(head, why);
+  return line;
 }
 
 // ------------------------------------------------------------------ questions and answers
