@@ -142,7 +142,12 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
             heard: list[bytes] = []
             hear = companion.declare_subscriber(keys.why_explanation,
                                                 lambda s: heard.append(b"x"))  # fmt: skip
-            impostor = companion.declare_queryable(keys.why_explain)
+            # the queries that reach the companion's would-be Why: kept as text, so that each
+            # query is dropped (and so finished) at once and never holds an ask for its timeout
+            reached: list[str] = []
+            impostor = companion.declare_queryable(
+                keys.why_explain, lambda query: reached.append(str(query.selector))
+            )
             token = companion.liveliness().declare_token(keys.alive("why"))
             assert not ask(companion, f"{keys.sim_act}?action=forward:3")  # denied: no reply
             assert not ask(companion, f"{keys.sim_reset}?x=5;y=5")
@@ -156,10 +161,9 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
                     break
                 assert time.monotonic() < deadline, "the companion never got an answer"
                 time.sleep(0.2)  # polling the answer
-            while impostor.try_recv() is not None:
-                pass  # a session hears its own queries: those are not another's
+            reached.clear()  # a session hears its own queries: those are not another's
             [(ok, _)] = ask(watcher, f"{keys.why_explain}?decision=latest;question=why")
-            assert ok and impostor.try_recv() is None  # another's query never reached it
+            assert ok and reached == []  # another's query never reached it
             outcomes: list[str] = []
             while True:
                 [(ok, data)] = ask(watcher, f"{keys.controller_tasks}?from=0")
