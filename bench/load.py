@@ -5,8 +5,13 @@ max), errors, the robot's decision rate just before and during the load, and the
 process used; writes JSON. A burst lasts a few seconds, so it runs several rounds (a robot's
 rate over seconds swings with what it meets) and reports each and their median.
 
+The robot runs at full speed unless `--speed F` paces it (F simulated seconds per second, as
+`up --speed`). A paced robot's decision rate follows the actions it takes (a turn is shorter
+than a move), so it is also measured by its pace, simulated seconds per wall second, which
+a robot that keeps up holds at F whatever it does.
+
 Run: `.venv/bin/python -m bench.load [--rounds 3] [--clients 16] [--queries 300]
-[--robot-priority realtime|high|normal]`."""
+[--robot-priority realtime|high|normal] [--speed F] [--stored N]`."""
 
 from __future__ import annotations
 
@@ -29,7 +34,7 @@ from bench.cpu import cores_each, cpu_seconds
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.priority import PRIORITIES
-from common.records import RunInfo
+from common.records import DecisionPage, RunInfo
 from services.ops.deploy import Stack
 from services.ops.launch import client
 from services.ops.stack import StackOptions, free_port
@@ -72,11 +77,40 @@ def decisions(session: object, robot: str) -> int:
     return 0
 
 
-def rate(session: object, robot: str, seconds: float) -> float:
-    """Decisions per second made over `seconds`."""
-    first, began = decisions(session, robot), time.monotonic()
+def sim_time(session: object, robot: str, decision: int) -> float:
+    """The simulated time of a decision (s), from the controller's log."""
+    import zenoh
+
+    assert isinstance(session, zenoh.Session)
+    key = f"whynav/{robot}/controller/decisions?from={decision};to={decision}"
+    for reply in session.get(key, timeout=5.0):
+        if reply.ok is not None:
+            page = msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=DecisionPage)
+            if page.records and page.records[0].time is not None:
+                return float(page.records[0].time)
+    raise RuntimeError(f"the controller's log has no time for decision {decision}")
+
+
+class Progress:
+    """Where the robot is in its mission now: decisions made, simulated time, wall time."""
+
+    def __init__(self, session: object, robot: str) -> None:
+        self.decisions = decisions(session, robot)
+        self.sim = sim_time(session, robot, self.decisions) if self.decisions else 0.0
+        self.wall = time.monotonic()
+
+    def since(self, start: Progress) -> tuple[float, float]:
+        """Decisions per wall second, and simulated seconds per wall second (the robot's pace:
+        at --speed F it should stay F), from `start` to this."""
+        span = self.wall - start.wall
+        return (self.decisions - start.decisions) / span, (self.sim - start.sim) / span
+
+
+def rate(session: object, robot: str, seconds: float) -> tuple[float, float]:
+    """Decisions per second and the pace over `seconds`."""
+    first = Progress(session, robot)
     time.sleep(seconds)  # the measurement interval itself
-    return (decisions(session, robot) - first) / (time.monotonic() - began)
+    return Progress(session, robot).since(first)
 
 
 def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[str, Any]:
@@ -85,7 +119,7 @@ def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[s
     stack.folder.load()
     services = stack.folder.pids()
     before, began = cpu_seconds(list(services.values())), time.monotonic()
-    quiet = rate(session, robot, args.quiet)
+    quiet, quiet_pace = rate(session, robot, args.quiet)
     alone = cores_each(services, before, cpu_seconds(list(services.values())),
                        time.monotonic() - began)  # fmt: skip
     last = decisions(session, robot)
@@ -99,7 +133,8 @@ def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[s
             assert p.stdout is not None and p.stdout.readline().strip() == "ready"
         named = {**services, **{f"client-{i}": p.pid for i, p in enumerate(procs)}}
         before = cpu_seconds(list(named.values()))
-        first, go = decisions(session, robot), time.monotonic()
+        first = Progress(session, robot)
+        go = first.wall
         for p in procs:
             assert p.stdin is not None
             p.stdin.write("go\n")
@@ -108,8 +143,8 @@ def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[s
         for p in procs:  # each client's figures, read before it exits (its CPU time with it)
             assert p.stdout is not None
             outputs.append(json.loads(p.stdout.readline()))
+        loaded, loaded_pace = Progress(session, robot).since(first)
         span = time.monotonic() - go
-        loaded = (decisions(session, robot) - first) / span
         during = cores_each(named, before, cpu_seconds(list(named.values())), span)
     except BaseException:
         for p in procs:
@@ -129,6 +164,8 @@ def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[s
         "latency": figures, "samples": samples,
         "robot_decisions_per_s": {"alone": quiet, "under_load": loaded,
                                   "kept": loaded / quiet if quiet else 0.0},
+        "robot_pace": {"alone": quiet_pace, "under_load": loaded_pace,
+                       "kept": loaded_pace / quiet_pace if quiet_pace else 0.0},
         "cores_robot_alone": alone,
         "cores_during_load": {**{k: v for k, v in during.items() if not k.startswith("client-")},
                               "clients": clients},
@@ -140,7 +177,9 @@ def say(label: str, r: dict[str, Any]) -> None:
     print(f"{label}: {r['queries']} queries = {r['queries_per_s']:.0f} queries/s, "
           f"{r['errors']} errors; latency median {lat['median_ms']:.2f} ms, p99 "
           f"{lat['p99_ms']:.2f} ms, max {lat['max_ms']:.1f} ms; robot {robot['alone']:.0f} -> "
-          f"{robot['under_load']:.0f} decisions/s ({100 * robot['kept']:.0f}% kept)")  # fmt: skip
+          f"{robot['under_load']:.0f} decisions/s ({100 * robot['kept']:.0f}% kept), pace "
+          f"{r['robot_pace']['alone']:.1f} -> {r['robot_pace']['under_load']:.1f} simulated s "
+          f"per s ({100 * r['robot_pace']['kept']:.0f}% kept)")  # fmt: skip
     for name in ("cores_robot_alone", "cores_during_load"):
         print(f"  {name.replace('_', ' ')}: " + ", ".join(
             f"{k} {v:.2f}" for k, v in r[name].items() if k != "supervisor"))  # fmt: skip
@@ -165,6 +204,10 @@ def main() -> int:
         default="realtime",
         help="the robot's control loop's scheduling (up --robot-priority)",
     )
+    parser.add_argument(
+        "--speed", type=float, default=None, metavar="FACTOR",
+        help="pace the robot (up --speed; 1: real time); default: full speed",
+    )  # fmt: skip
     parser.add_argument("--out", default="bench/results/load.json")
     parser.add_argument("--client", nargs=5, metavar=("ENDPOINT", "ROBOT", "N", "SEED", "LAST"),
                         help=argparse.SUPPRESS)  # fmt: skip
@@ -174,7 +217,7 @@ def main() -> int:
         return run_client(endpoint, robot, int(count), int(seed), int(last))
     world, targets = bench_world()
     options = StackOptions(port=free_port(), robot="load", world=world, targets=targets,
-                           robot_priority=args.robot_priority)  # fmt: skip
+                           robot_priority=args.robot_priority, speed=args.speed)  # fmt: skip
     rounds: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as folder, watched(options, Path(folder), {}) as (
         stack, watch,
@@ -208,17 +251,20 @@ def main() -> int:
             "under_load": middle("robot_decisions_per_s", "under_load"),
             "kept": middle("robot_decisions_per_s", "kept"),
         },
+        "robot_pace": {key: middle("robot_pace", key) for key in ("alone", "under_load", "kept")},
     }  # fmt: skip
     results = {
         "benchmark": "load", "python": platform.python_version(), "cpus": os.cpu_count(),
-        "world": world, "robot_priority": args.robot_priority, "clients": args.clients,
+        "world": world, "robot_priority": args.robot_priority, "speed": args.speed,
+        "clients": args.clients,
         "queries_per_client": args.queries, **summary, "rounds": rounds,
     }  # fmt: skip
     robot = summary["robot_decisions_per_s"]
     print(f"overall ({args.rounds} rounds; medians of the rounds, latency over all "
           f"{len(every)} queries): {summary['queries_per_s']:.0f} queries/s, "
           f"{summary['errors']} errors; latency median {figures['median_ms']:.2f} ms, p99 "
-          f"{figures['p99_ms']:.2f} ms; robot kept {100 * robot['kept']:.0f}%")  # fmt: skip
+          f"{figures['p99_ms']:.2f} ms; robot kept {100 * robot['kept']:.0f}% of its decision "
+          f"rate, {100 * summary['robot_pace']['kept']:.0f}% of its pace")  # fmt: skip
     write_results(args.out, results)
     return 0
 
