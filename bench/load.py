@@ -40,6 +40,9 @@ from services.ops.launch import client
 from services.ops.stack import StackOptions, free_port
 from services.ops.watch import watched
 
+#: Fewer decisions than this during a burst measure the robot's rate too coarsely to quote.
+FEW_DECISIONS = 30
+
 
 def run_client(endpoint: str, robot: str, count: int, seed: int, last: int) -> int:
     """One client process: says "ready", waits for "go" on stdin, then asks `count` queries
@@ -164,6 +167,7 @@ def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[s
         "latency": figures, "samples": samples,
         "robot_decisions_per_s": {"alone": quiet, "under_load": loaded,
                                   "kept": loaded / quiet if quiet else 0.0},
+        "robot_decisions_in_burst": round(loaded * span),
         "robot_pace": {"alone": quiet_pace, "under_load": loaded_pace,
                        "kept": loaded_pace / quiet_pace if quiet_pace else 0.0},
         "cores_robot_alone": alone,
@@ -180,6 +184,9 @@ def say(label: str, r: dict[str, Any]) -> None:
           f"{robot['under_load']:.0f} decisions/s ({100 * robot['kept']:.0f}% kept), pace "
           f"{r['robot_pace']['alone']:.1f} -> {r['robot_pace']['under_load']:.1f} simulated s "
           f"per s ({100 * r['robot_pace']['kept']:.0f}% kept)")  # fmt: skip
+    if r["robot_decisions_in_burst"] < FEW_DECISIONS:
+        print(f"  only {r['robot_decisions_in_burst']} decisions during the burst: too few to "
+              "measure the robot's rate or pace (a faster --speed, or more --queries)")  # fmt: skip
     for name in ("cores_robot_alone", "cores_during_load"):
         print(f"  {name.replace('_', ' ')}: " + ", ".join(
             f"{k} {v:.2f}" for k, v in r[name].items() if k != "supervisor"))  # fmt: skip
