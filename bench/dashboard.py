@@ -33,11 +33,11 @@ import msgspec
 import zenoh
 
 from bench.cpu import cores, cpu_seconds
+from bench.progress import rate
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.keys import Keys
 from common.priority import PRIORITIES
-from common.records import RunInfo
 from common.shell import open_client
 from common.zenoh_conf import client_config
 from services.ops.deploy import Stack, running
@@ -103,18 +103,9 @@ def browser_pids() -> list[int]:
     return [pid for pid in mine if b"chrom" in Path(f"/proc/{pid}/cmdline").read_bytes()[:200]]
 
 
-def decisions(session: zenoh.Session, keys: Keys) -> int:
-    for reply in session.get(keys.controller_run, timeout=5.0):
-        if reply.ok is not None:
-            return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=RunInfo).decisions
-    return 0
-
-
-def rate(session: zenoh.Session, keys: Keys, seconds: float) -> float:
+def decision_rate(session: zenoh.Session, keys: Keys, seconds: float) -> float:
     """Decisions per second made over the next `seconds`."""
-    first, began = decisions(session, keys), time.monotonic()
-    time.sleep(seconds)  # the measurement interval itself
-    return (decisions(session, keys) - first) / (time.monotonic() - began)
+    return rate(session, keys.robot, seconds)[0]
 
 
 def measure(args: argparse.Namespace) -> dict[str, Any]:
@@ -157,18 +148,19 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
             closed, opened, cpu_closed, cpu_open = [], [], [], []
             for window in range(args.windows):
                 used = cpu_seconds(service + browser_pids())
-                closed.append(rate(session, keys, args.window))
+                closed.append(decision_rate(session, keys, args.window))
                 cpu_closed.append(cores(used, cpu_seconds(service + browser_pids()),
                                         args.window))  # fmt: skip
                 page = open_page(str(stack.options.url))
                 used = cpu_seconds(service + browser_pids())
-                opened.append(rate(session, keys, args.window))
+                opened.append(decision_rate(session, keys, args.window))
                 cpu_open.append(cores(used, cpu_seconds(service + browser_pids()), args.window))
                 page.context.close()
                 print(f"  window {window + 1}: {closed[-1]:.0f} decisions/s closed, "
                       f"{opened[-1]:.0f} open (live view and browser: {cpu_closed[-1]:.2f} and "
                       f"{cpu_open[-1]:.2f} cores)", file=sys.stderr, flush=True)  # fmt: skip
-            closed.append(rate(session, keys, args.window))  # the last open one's other side
+            # the last open window's other side
+            closed.append(decision_rate(session, keys, args.window))
             print(f"  and closed again: {closed[-1]:.0f} decisions/s", file=sys.stderr,
                   flush=True)  # fmt: skip
             session.close()

@@ -28,13 +28,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-import msgspec
+import zenoh
 
 from bench.cpu import cores_each, cpu_seconds
+from bench.progress import Progress, decisions, rate
 from bench.results import latency, write_results
 from bench.worlds import bench_world
 from common.priority import PRIORITIES
-from common.records import DecisionPage, RunInfo
 from services.ops.deploy import Stack
 from services.ops.launch import client
 from services.ops.stack import StackOptions, free_port
@@ -70,53 +70,7 @@ def run_client(endpoint: str, robot: str, count: int, seed: int, last: int) -> i
     return 0
 
 
-def decisions(session: object, robot: str) -> int:
-    import zenoh
-
-    assert isinstance(session, zenoh.Session)
-    for reply in session.get(f"whynav/{robot}/controller/run", timeout=5.0):
-        if reply.ok is not None:
-            return msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=RunInfo).decisions
-    return 0
-
-
-def sim_time(session: object, robot: str, decision: int) -> float:
-    """The simulated time of a decision (s), from the controller's log."""
-    import zenoh
-
-    assert isinstance(session, zenoh.Session)
-    key = f"whynav/{robot}/controller/decisions?from={decision};to={decision}"
-    for reply in session.get(key, timeout=5.0):
-        if reply.ok is not None:
-            page = msgspec.msgpack.decode(reply.ok.payload.to_bytes(), type=DecisionPage)
-            if page.records and page.records[0].time is not None:
-                return float(page.records[0].time)
-    raise RuntimeError(f"the controller's log has no time for decision {decision}")
-
-
-class Progress:
-    """Where the robot is in its mission now: decisions made, simulated time, wall time."""
-
-    def __init__(self, session: object, robot: str) -> None:
-        self.decisions = decisions(session, robot)
-        self.sim = sim_time(session, robot, self.decisions) if self.decisions else 0.0
-        self.wall = time.monotonic()
-
-    def since(self, start: Progress) -> tuple[float, float]:
-        """Decisions per wall second, and simulated seconds per wall second (the robot's pace:
-        at --speed F it should stay F), from `start` to this."""
-        span = self.wall - start.wall
-        return (self.decisions - start.decisions) / span, (self.sim - start.sim) / span
-
-
-def rate(session: object, robot: str, seconds: float) -> tuple[float, float]:
-    """Decisions per second and the pace over `seconds`."""
-    first = Progress(session, robot)
-    time.sleep(seconds)  # the measurement interval itself
-    return Progress(session, robot).since(first)
-
-
-def one_round(stack: Stack, session: object, args: argparse.Namespace) -> dict[str, Any]:
+def one_round(stack: Stack, session: zenoh.Session, args: argparse.Namespace) -> dict[str, Any]:
     """The robot's rate alone, then under one burst of the clients; latencies and cores."""
     robot = stack.options.robot
     stack.folder.load()
