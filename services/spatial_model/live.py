@@ -64,7 +64,11 @@ class LiveLearner:
         """Learn from the controller's log; a reached target heard but never found there is
         learned as heard only once no controller answers (a mission that ended without
         --linger leaves nobody to ask)."""
-        if not (self.shell.alive("controller") and self.catch_up()):
+        asked = self.shell.alive("controller") and self.catch_up()
+        unlearned = [k for k in self.heard if k not in self.core.keeper.model.learned]
+        if not asked or (unlearned and not self.shell.alive("controller")):
+            # nobody to ask, or the controller left while it was asked (its log's last
+            # answers may be lost with it): what was heard is all there is
             for event in list(self.heard.values()):
                 if self.core.learn_event(event, None):
                     self.publish(self.core.keeper.model)

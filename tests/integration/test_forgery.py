@@ -171,7 +171,7 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
                 outcomes = [e.kind for e in page.events if e.kind in ("reached", "abandoned")]
                 if any(e.kind == "mission_done" for e in page.events):
                     break
-                assert time.monotonic() < deadline
+                assert time.monotonic() < deadline, f"the mission is not done: {outcomes}"
                 time.sleep(0.5)  # polling the mission's progress
             [(ok, data)] = ask(watcher, f"{keys.why_explain}?decision=1;question=why")
             assert ok and msgspec.json.decode(data)["run"] != "forged-run"

@@ -45,7 +45,15 @@ def model_of(session: Any, selector: str) -> SpatialModel:
 def test_it_learns_after_every_reached_target_and_the_controller_uses_it(learned: Any) -> None:
     session, keys, listener, _processes, tmp, _ = learned
     reached = [e for e in listener.tasks if e.kind == "reached"]
-    model = model_of(session, f"{keys.spatial_model}?min_revision={len(reached)};timeout=20")
+    # the controller left as its mission ended (no --linger): a question the learner asked of
+    # it as it went may wait out its timeout before the learner learns from what it heard
+    deadline = time.monotonic() + 120
+    while True:
+        [(ok, data)] = ask(session, f"{keys.spatial_model}?min_revision={len(reached)};timeout=30")
+        if ok or time.monotonic() > deadline:
+            break
+    assert ok, data
+    model = msgspec.msgpack.decode(data, type=SpatialModel)
     assert model.revision == len(reached) >= 1
     assert model.learned == [f"{e.run}:{e.task}" for e in reached]
     assert reached[0].run  # every run has an id
