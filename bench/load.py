@@ -91,7 +91,6 @@ def one_round(stack: Stack, session: zenoh.Session, args: argparse.Namespace) ->
         named = {**services, **{f"client-{i}": p.pid for i, p in enumerate(procs)}}
         before = cpu_seconds(list(named.values()))
         first = Progress(session, robot)
-        go = first.wall
         for p in procs:
             assert p.stdin is not None
             p.stdin.write("go\n")
@@ -100,8 +99,9 @@ def one_round(stack: Stack, session: zenoh.Session, args: argparse.Namespace) ->
         for p in procs:  # each client's figures, read before it exits (its CPU time with it)
             assert p.stdout is not None
             outputs.append(json.loads(p.stdout.readline()))
-        loaded, loaded_pace = Progress(session, robot).since(first)
-        span = time.monotonic() - go
+        end = Progress(session, robot)
+        loaded, loaded_pace = end.since(first)
+        span = end.wall - first.wall
         during = cores_each(named, before, cpu_seconds(list(named.values())), span)
     except BaseException:
         for p in procs:
@@ -121,7 +121,7 @@ def one_round(stack: Stack, session: zenoh.Session, args: argparse.Namespace) ->
         "latency": figures, "samples": samples,
         "robot_decisions_per_s": {"alone": quiet, "under_load": loaded,
                                   "kept": loaded / quiet if quiet else 0.0},
-        "robot_decisions_in_burst": round(loaded * span),
+        "robot_decisions_in_burst": end.decisions - first.decisions,
         "robot_pace": {"alone": quiet_pace, "under_load": loaded_pace,
                        "kept": loaded_pace / quiet_pace if quiet_pace else 0.0},
         "cores_robot_alone": alone,

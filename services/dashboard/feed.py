@@ -48,9 +48,6 @@ class Feed:
     def __len__(self) -> int:
         return len(self._ids)
 
-    def __bool__(self) -> bool:
-        return bool(self._ids)
-
     def __iter__(self) -> Iterator[dict[str, Any]]:
         return iter(self._lines)
 

@@ -65,7 +65,7 @@ class LiveLearner:
         learned as heard only once no controller answers (a mission that ended without
         --linger leaves nobody to ask)."""
         asked = self.shell.alive("controller") and self.catch_up()
-        unlearned = [k for k in self.heard if k not in self.core.keeper.model.learned]
+        unlearned = any(k not in self.core.keeper.model.learned for k in self.heard)
         if not asked or (unlearned and not self.shell.alive("controller")):
             # nobody to ask, or the controller left while it was asked (its log's last
             # answers may be lost with it): what was heard is all there is
