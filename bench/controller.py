@@ -91,7 +91,13 @@ def main() -> int:
         "tier3_turn": [],
     }
     if planning:
-        samples |= {"cycle_without_planning": [], "enforcer": [], "planning": [], "grid_update": []}
+        samples |= {
+            "cycle_without_planning": [],
+            "enforcer": [],
+            "planning": [],
+            "planning_decision_cpu": [],
+            "grid_update": [],
+        }
     state = sim.state
     for _ in range(args.decisions):
         scan = Scan.from_state(state)
@@ -99,9 +105,10 @@ def main() -> int:
             leg = (leg + 1) % len(tour)
             target = tour[leg]
             cycle.new_target()
-        start = time.perf_counter_ns()
+        start, cpu = time.perf_counter_ns(), time.thread_time_ns()
         decision = cycle.decide(scan, target, keeper.index)
         elapsed = (time.perf_counter_ns() - start) / 1e6
+        cpu_ms = (time.thread_time_ns() - cpu) / 1e6
         samples["cycle"].append(elapsed)
         if decision.tier == "enforcer":
             kind = "enforcer"
@@ -111,6 +118,9 @@ def main() -> int:
         if planning:
             if "planning_ms" in decision.timings:
                 samples["planning"].append(decision.timings["planning_ms"])
+                # the deciding thread's CPU time in it (what a busy machine's preemption
+                # leaves out of the wall-clock figures above)
+                samples["planning_decision_cpu"].append(cpu_ms)
             else:
                 samples["cycle_without_planning"].append(elapsed)
             samples["grid_update"].append(decision.timings.get("grid_ms", 0.0))
