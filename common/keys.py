@@ -46,6 +46,14 @@ class Keys:
         return f"{self.prefix}/sim/scan"
 
     @property
+    def sim_people(self) -> str:
+        return f"{self.prefix}/sim/people"
+
+    @property
+    def sim_people_truth(self) -> str:
+        return f"{self.prefix}/sim/people_truth"
+
+    @property
     def controller_decision(self) -> str:
         return f"{self.prefix}/controller/decision"
 
@@ -80,6 +88,14 @@ class Keys:
     @property
     def spatial_update(self) -> str:
         return f"{self.prefix}/spatial_model/update"
+
+    @property
+    def crowd_model(self) -> str:
+        return f"{self.prefix}/spatial_model/crowd"
+
+    @property
+    def crowd_update(self) -> str:
+        return f"{self.prefix}/spatial_model/crowd_update"
 
     @property
     def why_explain(self) -> str:

@@ -8,11 +8,32 @@ real robot's detector reports them. `PeopleTruth` never reaches a decision.
 from __future__ import annotations
 
 import math
-from typing import Final, Literal
+from typing import Final
 
 import msgspec
 
-from common.records import Record, check_point
+# The detector's report and a contact travel inside a SensorState, an ActResult and a
+# DecisionRecord, so they are defined with those; they belong to this page all the same.
+from common.records import (
+    Contact,
+    ContactKind,
+    PeopleSeen,
+    PersonSeen,
+    Record,
+    check_point,
+)
+
+__all__ = [
+    "FLOW_DIRECTIONS",
+    "FLOW_NAMES",
+    "Contact",
+    "ContactKind",
+    "CrowdModel",
+    "PeopleSeen",
+    "PeopleTruth",
+    "PersonSeen",
+    "PersonTruth",
+]
 
 #: The eight flow directions of the crowd model, counter-clockwise from +x, pi/4 apart.
 FLOW_DIRECTIONS: Final = 8
@@ -26,32 +47,6 @@ FLOW_NAMES: Final = (
     "south",
     "south-east",
 )
-
-ContactKind = Literal["robot_on_person", "person_on_robot"]
-
-
-class PersonSeen(msgspec.Struct, frozen=True, array_like=True):
-    """One detected person, written [id, x, y, heading, speed]: a tracker's id, the centre
-    (m), the walking direction (rad, counter-clockwise from +x) and speed (m/s)."""
-
-    id: int
-    x: float
-    y: float
-    heading: float
-    speed: float
-
-
-class PeopleSeen(Record, tag="people_seen"):
-    """What the robot's people detector reports at `time` (simulated s)."""
-
-    time: float
-    people: list[PersonSeen] = msgspec.field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        for p in self.people:
-            check_point("people", p.x, p.y)
-            if not (math.isfinite(p.heading) and math.isfinite(p.speed) and p.speed >= 0):
-                raise ValueError(f"people: person {p.id} has no finite heading and speed >= 0")
 
 
 class PersonTruth(msgspec.Struct, frozen=True, array_like=True):
@@ -70,14 +65,6 @@ class PeopleTruth(Record, tag="people_truth"):
 
     time: float
     people: list[PersonTruth] = msgspec.field(default_factory=list)
-
-
-class Contact(msgspec.Struct, frozen=True, kw_only=True):
-    """A contact between the robot's body and a person, and who moved into whom."""
-
-    time: float
-    person: int
-    kind: ContactKind
 
 
 class CrowdModel(Record, tag="crowd_model"):

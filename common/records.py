@@ -14,22 +14,50 @@ from typing import Any, Final, Literal, get_args
 import msgspec
 
 #: 2: a decision carries its tier-2 `plan` (and `route_length`), the tier `enforcer`, the
-#: OccupancyGrid record. Version-1 records read the same (every new field has a default).
-SCHEMA_VERSION: Final = 2
+#: OccupancyGrid record. 3: people: a sensor state carries the people detector's report, an
+#: action's result its contacts with people, a decision the people it perceived, whom it gave
+#: way to, and the tiers `give_way` and `keep_right`. Older records read the same (every new
+#: field has a default).
+SCHEMA_VERSION: Final = 3
 
 #: The tier that decided: Victory, the Enforcer (tier 1, toward a visible waypoint of the plan)
 #: and tier 3, or one of the original's other tier-1 rules by its code. The original writes
 #: numbers (1, 1.1 for Victory, 3 for tier 3): a record read from JSON has them made names
 #: (`decode_record_json`), so a record in memory always carries one of these.
+#: Among people (the `social` controller profile), tier 1 also gives way: `give_way` waits for
+#: someone crossing the robot's way, `keep_right` steps aside for someone coming head on.
 Tier = Literal[
-    "victory", "enforcer", "tier3", "1.2", "1.21", "1.3", "1.4", "1.5", "1.6", "1.7", "1.8"
+    "victory",
+    "enforcer",
+    "give_way",
+    "keep_right",
+    "tier3",
+    "1.2",
+    "1.21",
+    "1.3",
+    "1.4",
+    "1.5",
+    "1.6",
+    "1.7",
+    "1.8",
 ]
 TIERS: Final = get_args(Tier)
-TIER_NAMES: Final = ("victory", "enforcer", "tier3")
+TIER_NAMES: Final = ("victory", "enforcer", "give_way", "keep_right", "tier3")
+#: The tier-1 rules that yield to people.
+YIELDING_TIERS: Final = ("give_way", "keep_right")
 ORIGINAL_TIER1_CODES: Final = tuple(t for t in TIERS if t not in TIER_NAMES)
 
 #: Tier-1 advisors that veto: the paper's, and the original's names for its vetoers.
-VETOERS: Final = ("AvoidWalls", "NotOpposite", "AvoidObstacles", "DontGoBack", "Situation")
+#: AvoidPeople (the `social` profile) vetoes a motion that would bring the robot's body too
+#: near a person it perceives.
+VETOERS: Final = (
+    "AvoidWalls",
+    "NotOpposite",
+    "AvoidObstacles",
+    "DontGoBack",
+    "Situation",
+    "AvoidPeople",
+)
 
 Question = Literal["why", "why_not", "confidence", "what_if", "all", "plan", "route"]
 QUESTIONS: Final = get_args(Question)
@@ -158,6 +186,45 @@ class Plan(Part):
         return self.route_length or self.length
 
 
+# ----------------------------------------------------------------------------- people
+
+ContactKind = Literal["robot_on_person", "person_on_robot"]
+
+
+class PersonSeen(msgspec.Struct, frozen=True, array_like=True):
+    """One detected person, written [id, x, y, heading, speed]: a tracker's id, the centre
+    (m), the walking direction (rad, counter-clockwise from +x) and speed (m/s)."""
+
+    id: int
+    x: float
+    y: float
+    heading: float
+    speed: float
+
+
+class PeopleSeen(Record, tag="people_seen"):
+    """What the robot's people detector reports at `time` (simulated s). The records about
+    people live in common/people.py; this one and Contact are here, since a SensorState, an
+    ActResult and a DecisionRecord carry them."""
+
+    time: float
+    people: list[PersonSeen] = msgspec.field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        for p in self.people:
+            check_point("people", p.x, p.y)
+            if not (math.isfinite(p.heading) and math.isfinite(p.speed) and p.speed >= 0):
+                raise ValueError(f"people: person {p.id} has no finite heading and speed >= 0")
+
+
+class Contact(msgspec.Struct, frozen=True, kw_only=True):
+    """A contact between the robot's body and a person, and who moved into whom."""
+
+    time: float
+    person: int
+    kind: ContactKind
+
+
 class DecisionRecord(Record, tag="decision_record"):
     """One SemaFORR decision: what was chosen, among what, and every Advisor's comment."""
 
@@ -190,6 +257,14 @@ class DecisionRecord(Record, tag="decision_record"):
     #: (the question gave it), "current" (the target under way) or "last" (the mission is
     #: over: its last target); None for the robot's own decisions.
     target_from: Literal["asked", "current", "last"] | None = None
+    #: What the robot's people detector reported at this decision (the `social` profile
+    #: only; None: no detector, or a profile that does not look at people). Why names the
+    #: people who shaped a decision from it, and the learner learns the crowd model from it.
+    people: PeopleSeen | None = None
+    #: The people (ids of `people`) a `give_way` or `keep_right` decision yielded to.
+    yielded_to: list[int] = []
+    #: The revision of the crowd model the crowd Advisors read (None: no crowd model yet).
+    crowd_revision: int | None = None
 
 
 class DecisionPage(Record, tag="decision_page"):
@@ -444,6 +519,9 @@ class SensorState(Record, tag="sensor_state"):
     #: Counts actions and resets, so a reader can tell states apart.
     seq: int
     world: str = ""
+    #: What the robot's people detector reports in this state: the people its laser sees
+    #: (within range and field of view, not hidden); None on a floor without people.
+    people: PeopleSeen | None = None
 
     @property
     def laser(self) -> LaserGeometry:
@@ -464,6 +542,9 @@ class ActResult(Record, tag="act_result"):
     collided: bool
     time: float
     state: SensorState
+    #: The robot's contacts with people during the action, each told robot-on-person or
+    #: person-on-robot (a floor without people: none).
+    contacts: list[Contact] = []
 
 
 class EvaluateRequest(RequestRecord, tag="evaluate_request"):
@@ -489,6 +570,9 @@ class ResetRequest(RequestRecord, tag="reset_request"):
     pose: Pose | None = None
     #: A whole `semaforr-world/1` object, or None to keep the current world.
     world: dict[str, Any] | None = None
+    #: The new world's people (a whole `whynav-people/1` object); a new world without them
+    #: has nobody on it. Only with `world`.
+    people: dict[str, Any] | None = None
 
 
 # ----------------------------------------------------------------------------- the spatial model

@@ -1,4 +1,6 @@
-"""The simulator as a Zenoh service: `sim/act`, `sim/reset`, `sim/world`, `sim/state`.
+"""The simulator as a Zenoh service: `sim/act`, `sim/reset`, `sim/world`, `sim/state`, and on
+a floor with people `sim/people` (the robot's people detector) and `sim/people_truth` (every
+person, for metrics and the live view only).
 
 A thin shell over `Simulator`: queries are answered on worker threads, one lock keeps
 the robot's state consistent, and a refused request changes nothing.
@@ -12,18 +14,27 @@ import math
 import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import msgspec
 
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, action_set_names, parse_action
 from common.exit_codes import USAGE
+from common.people import PeopleSeen, PeopleTruth
 from common.priority import add_priority_argument, apply_priority
 from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
 from common.shell import Shell, configure_logging, run_service
 from common.validation import RecordError
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
+from services.sim.people.spec import (
+    PeopleError,
+    PeopleSpec,
+    check_people,
+    load_people,
+    people_beside,
+)
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import (
     WorldError,
@@ -38,6 +49,16 @@ log = logging.getLogger("whynav.sim")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file or shipped world name (default: office)")
+    people = parser.add_mutually_exclusive_group()
+    people.add_argument(
+        "--people",
+        metavar="FILE",
+        help="the people of the world (whynav-people/1 JSON; default: the world file's "
+        "NAME.people.json beside it, when there is one)",
+    )
+    people.add_argument(
+        "--no-people", action="store_true", help="an empty floor, even if the world has people"
+    )
     add_zenoh_arguments(parser, service=True)
     add_priority_argument(parser)
     parser.add_argument(
@@ -134,17 +155,41 @@ def parse_reset(request: Request) -> ResetRequest:
     return ResetRequest(pose=pose, world=world)
 
 
+def parse_people_field(data: object) -> PeopleSpec:
+    """The `people` of a reset request, checked (the error names what is wrong)."""
+    try:
+        spec = msgspec.convert(data, PeopleSpec)
+    except msgspec.ValidationError as e:
+        raise RecordError("bad_people", f"people: {e}", "people") from None
+    try:
+        return check_people(spec)
+    except PeopleError as e:
+        raise RecordError("bad_people", f"people: {e}", "people") from None
+
+
 class SimService:
     """Owns the simulator; every method runs on a worker thread, never in a callback."""
 
     def __init__(
-        self, sim: Simulator, publish: Callable[[SensorState], None], speed: float | None = None
+        self,
+        sim: Simulator,
+        publish: Callable[[SensorState], None],
+        speed: float | None = None,
+        publish_people: Callable[[PeopleSeen, PeopleTruth], None] | None = None,
     ) -> None:
         self.sim = sim
-        self.publish = publish
+        self._publish_state = publish
+        self._publish_people = publish_people
         #: Simulated seconds per wall-clock second, or None: as fast as it goes.
         self.speed = speed
         self.lock = threading.Lock()
+
+    def publish(self, state: SensorState) -> None:
+        """The state, and on a floor with people what the detector saw and everyone's truth."""
+        self._publish_state(state)
+        truth = self.sim.truth()
+        if self._publish_people is not None and truth is not None:
+            self._publish_people(state.people or PeopleSeen(time=state.time), truth)
 
     def act(self, request: Request) -> Reply:
         action = parse_act(request)
@@ -167,10 +212,27 @@ class SimService:
                 world = parse_world(ask.world)
             except WorldError as e:
                 raise RecordError("bad_world", f"world: {e}", "world") from None
+        if ask.people is not None and world is None:
+            raise RecordError(
+                "bad_people", "people: a reset brings people only with a new world", "people"
+            )
+        people = parse_people_field(ask.people) if ask.people is not None else None
         with self.lock:
-            state = self.sim.reset(ask.pose, world)
+            state = self.sim.reset(ask.pose, world, people)
             self.publish(state)
         return encode_like(request, state)
+
+    def people(self, request: Request) -> Reply:
+        """What the detector reports now (an empty report on a floor without people)."""
+        with self.lock:
+            state = self.sim.state
+            return encode_like(request, state.people or PeopleSeen(time=state.time))
+
+    def people_truth(self, request: Request) -> Reply:
+        """Everyone on the floor now (metrics and the live view; nobody on an empty floor)."""
+        with self.lock:
+            truth = self.sim.truth()
+            return encode_like(request, truth or PeopleTruth(time=self.sim.time))
 
     def current(self, request: Request) -> Reply:
         """The state now (the same as the last one published on sim/state)."""
@@ -217,7 +279,32 @@ def main(args: argparse.Namespace) -> int:
         turn_noise=args.turn_noise,
         seed=args.seed,
     )
-    return serve(Simulator(world, config), ZenohOptions.from_args(args), speed=speed)
+    try:
+        people = world_people(args.world, args.people, args.no_people)
+        sim = Simulator(world, config, people)
+    except PeopleError as e:
+        log.error("%s", e)
+        return e.code
+    except RecordError as e:
+        log.error("%s", e.message)
+        return USAGE
+    if sim.people is not None:
+        log.info("%d people on the floor", int(sim.people.crowd.present.sum()))
+    return serve(sim, ZenohOptions.from_args(args), speed=speed)
+
+
+def world_people(
+    world: str | None, people: str | None, no_people: bool = False
+) -> PeopleSpec | None:
+    """The people a world is run with: the file given, else the one beside the world file."""
+    if no_people:
+        return None
+    if people is not None:
+        return load_people(people)
+    if world is None:
+        return None
+    path = Path(world) if Path(world).is_file() else shipped_world_path(world)
+    return people_beside(path) if path is not None else None
 
 
 def serve(sim: Simulator, options: ZenohOptions, *, speed: float | None = None) -> int:
@@ -228,14 +315,23 @@ def serve(sim: Simulator, options: ZenohOptions, *, speed: float | None = None) 
 def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
     keys = shell.keys
     publisher = shell.publisher(keys.sim_state, lossless=False)
+    seen_out = shell.publisher(keys.sim_people, lossless=False)
+    truth_out = shell.publisher(keys.sim_people_truth, lossless=False)
     encoder = msgspec.msgpack.Encoder()
-    service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed)
+
+    def people(seen: PeopleSeen, truth: PeopleTruth) -> None:
+        seen_out.put(encoder.encode(seen))
+        truth_out.put(encoder.encode(truth))
+
+    service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed, people)
     routes = {
         keys.sim_act: service.act,
         keys.sim_reset: service.reset,
         keys.sim_world: service.world,
         keys.sim_state: service.current,
         keys.sim_scan: service.scan,
+        keys.sim_people: service.people,
+        keys.sim_people_truth: service.people_truth,
     }
     for key, handler in routes.items():
         shell.serve(key, handler, ahead=key == keys.sim_act)  # acting is the control loop

@@ -2,6 +2,12 @@
 
 No Zenoh and no wall clock here: an action goes in, an ActResult comes out, and the
 same world, start, seed and actions always give the same trajectory.
+
+A world may have people (a PeopleSpec, saved beside its file): then every reset starts them
+afresh from the seed (services/sim/people/session.py), the robot's moves, turns and pauses
+step them, the laser sees them, the sensor state carries the people detector's report, and
+an action's result its contacts with people. Without people nothing of that runs, and the
+simulator is exactly what it was.
 """
 
 from __future__ import annotations
@@ -12,11 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.actions import Action, ActionSet, action_set
+from common.people import PeopleSeen, PeopleTruth
 from common.records import ActResult, LaserGeometry, Pose, SensorState
 from common.units import place
 from common.validation import RecordError
 from services.sim.body import Body, Motion
 from services.sim.laser import Laser, LaserSpec
+from services.sim.people.session import PeopleOnFloor
+from services.sim.people.spec import PeopleError, PeopleSpec
 from services.sim.world import ROBOT_RADIUS, World, point_segment_distances
 
 
@@ -39,13 +48,23 @@ class SimConfig:
     seed: int = 0
 
 
+def people_seed(seed: int, resets: int) -> int:
+    """The crowd's seed after the `resets`-th reset of a simulator seeded `seed`."""
+    return int(np.random.SeedSequence([seed, resets, 0x9E0]).generate_state(1)[0])
+
+
 class Simulator:
-    def __init__(self, world: World, config: SimConfig | None = None) -> None:
+    def __init__(
+        self, world: World, config: SimConfig | None = None, people: PeopleSpec | None = None
+    ) -> None:
+        """`people`: the world's people (None, or a spec of nobody: an empty floor)."""
         self.config = config or SimConfig()
         self.table: ActionSet = action_set(self.config.actions)
         self.spec = LaserSpec()
         self._resets = 0
         self.seq = -1
+        self.people_spec = people if people is not None and people.people else None
+        self.people: PeopleOnFloor | None = None
         self._load(world)
         self.reset()
 
@@ -63,16 +82,40 @@ class Simulator:
 
     # ------------------------------------------------------------------ commands
 
-    def reset(self, pose: Pose | None = None, world: World | None = None) -> SensorState:
-        """Place the robot (default: the world's start); a new world replaces the old one.
+    def reset(
+        self,
+        pose: Pose | None = None,
+        world: World | None = None,
+        people: PeopleSpec | None = None,
+    ) -> SensorState:
+        """Place the robot (default: the world's start); a new world replaces the old one,
+        and its people (`people`; a new world without them has nobody). The people, if any,
+        start afresh from their spec and the seed.
 
-        A pose inside a wall or outside the bounds is refused and changes nothing."""
+        A pose inside a wall, outside the bounds or on a person is refused and changes
+        nothing."""
         target_world = world or self.world
         pose = pose or target_world.start
         self._check_pose(pose, target_world)
+        spec = self.people_spec if world is None else people
+        spec = spec if spec is not None and spec.people else None
+        if spec is not None:
+            self._check_clear_of_people(pose, spec)
+        saved = (self.world, self.caster, self.body, self.body.pose)
         if world is not None:
             self._load(world)
         self.body.place(pose)
+        crowd = None
+        if spec is not None:
+            try:
+                seed = people_seed(self.config.seed, self._resets + 1)
+                crowd = PeopleOnFloor(self.world, spec, self.body, seed=seed)
+            except PeopleError as e:
+                self.world, self.caster, self.body = saved[:3]
+                self.body.place(saved[3])
+                raise RecordError("bad_people", f"people: {e}", "people") from None
+        self.people_spec = spec
+        self.people = crowd
         self._resets += 1
         self.rng = np.random.default_rng([self.config.seed, self._resets])
         self.time = 0.0
@@ -87,6 +130,7 @@ class Simulator:
         self.time += motion.duration
         self.seq += 1
         self._state = self._sense()
+        contacts = self.people.take_contacts() if self.people is not None else []
         return ActResult(
             action=action.name,
             moved=motion.moved,
@@ -94,6 +138,7 @@ class Simulator:
             collided=motion.collided,
             time=self.time,
             state=self._state,
+            contacts=contacts,
         )
 
     @property
@@ -109,10 +154,18 @@ class Simulator:
         return self.spec.geometry
 
     def scan_at(self, pose: Pose) -> SensorState:
-        """What the robot would sense at `pose` (noise-free), without moving it."""
+        """What the robot would sense at `pose` (noise-free), without moving it: the walls,
+        and the people where they are now."""
         self._check_pose(pose, self.world)
         ranges = self.caster.scan(pose.x, pose.y, pose.theta)
-        return self._state_of(pose, ranges)
+        seen = None
+        if self.people is not None:
+            ranges, seen = self.people.see(pose, ranges, self.laser, noise=False)
+        return self._state_of(pose, ranges, seen)
+
+    def truth(self) -> PeopleTruth | None:
+        """Everyone on the floor now (metrics and the live view only), None without people."""
+        return self.people.truth() if self.people is not None else None
 
     # ------------------------------------------------------------------ internals
 
@@ -135,6 +188,17 @@ class Simulator:
                 f"{self.config.radius} m) does not fit there",
                 "pose",
             )
+
+    def _check_clear_of_people(self, pose: Pose, spec: PeopleSpec) -> None:
+        for i, q in enumerate(spec.people):
+            gap = math.hypot(q.x - pose.x, q.y - pose.y) - q.radius - self.config.radius
+            if gap < 0:
+                raise RecordError(
+                    "on_person",
+                    f"pose: {place(pose.x, pose.y)} overlaps person {i}, who starts at "
+                    f"{place(q.x, q.y)}",
+                    "pose",
+                )
 
     def _magnitude(self, action: Action) -> float:
         table = self.table
@@ -175,28 +239,41 @@ class Simulator:
 
     def _execute(self, action: Action, magnitude: float) -> Motion:
         c = self.config
+        people = self.people
         if action.kind == "pause":
+            if people is not None:
+                return people.pause(self.body, c.time_step)
             return Motion(0.0, 0.0, False, c.time_step)
         if action.kind == "forward":
             distance = magnitude
             if c.motion_noise > 0:
                 distance = max(0.0, distance * (1.0 + self.rng.normal(0.0, c.motion_noise)))
+            if people is not None:
+                return people.drive(self.body, distance)
             return self.body.drive(distance)
         angle = magnitude if action.kind == "left" else -magnitude
         if c.turn_noise > 0:
             angle += float(self.rng.normal(0.0, c.turn_noise))
+        if people is not None:
+            return people.turn(self.body, angle)
         return self.body.turn(angle)
 
     def _sense(self) -> SensorState:
         pose = self.body.pose
         ranges = self.caster.scan(pose.x, pose.y, pose.theta)
+        seen = None
+        if self.people is not None:
+            # People are bodies in the beams; the detector reads the beams that end on them.
+            ranges, seen = self.people.see(pose, ranges, self.laser)
         if self.config.range_noise > 0:
             noisy = ranges + self.rng.normal(0.0, self.config.range_noise, ranges.shape)
             ranges = np.where(ranges >= self.spec.range_max, ranges, noisy)
             ranges = np.clip(ranges, 0.0, self.spec.range_max)
-        return self._state_of(pose, ranges)
+        return self._state_of(pose, ranges, seen)
 
-    def _state_of(self, pose: Pose, ranges: np.ndarray) -> SensorState:
+    def _state_of(
+        self, pose: Pose, ranges: np.ndarray, people: PeopleSeen | None = None
+    ) -> SensorState:
         return SensorState(
             pose=pose,
             ranges=ranges.tolist(),
@@ -206,4 +283,5 @@ class Simulator:
             time=self.time,
             seq=self.seq,
             world=self.world.name,
+            people=people,
         )

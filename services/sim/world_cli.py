@@ -6,11 +6,17 @@ import argparse
 import sys
 from pathlib import Path
 
+import msgspec
+
 from common.exit_codes import USAGE
+from common.files import write_atomically
 from services.sim.import_report import detail_lines, summary_lines
 from services.sim.menge import import_menge
 from services.sim.menge_folder import describe_source, read_menge_folder
 from services.sim.menge_text import MengeError
+from services.sim.people.menge_import import import_people, read_people_folder
+from services.sim.people.people_report import report_lines
+from services.sim.people.spec import PeopleError, people_path, save_people_beside
 from services.sim.target_compose import ComposedSet, ComposeError, parse_composed_set
 from services.sim.world import WorldError, load_world
 
@@ -35,6 +41,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     gen.add_argument("--out", required=True, help="world file to write (JSON)")
     gen.add_argument("--name", help="world name (default office-SEED-WxH)")
     gen.add_argument("--targets", type=int, default=20, help="length of the default tour")
+    gen.add_argument(
+        "--people",
+        type=int,
+        default=0,
+        metavar="N",
+        help="N walkers going between the floor's targets, saved beside the world as "
+        "NAME.people.json (default: none)",
+    )
     gen.set_defaults(run=generate)
     show = jobs.add_parser("show", help="draw a world's floor plan with start and targets")
     show.add_argument("world", help="world file or shipped world name")
@@ -74,25 +88,54 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     imp.add_argument("--report", metavar="FILE.json", help="also write the report as JSON")
     imp.add_argument("--verbose", action="store_true", help="list every dropped target")
+    imp.add_argument(
+        "--behaviour",
+        metavar="FILE",
+        help="the people's behaviour file, a path or a name in FOLDER (default: the project "
+        "file's, else <name>B.xml, else the folder's only one)",
+    )
+    imp.add_argument(
+        "--no-people",
+        action="store_true",
+        help="import the floor alone, without the scene's people",
+    )
+    imp.add_argument(
+        "--people-seed",
+        type=int,
+        default=0,
+        metavar="N",
+        help="the seed of the people's drawn radii and speeds (default: %(default)s)",
+    )
     imp.set_defaults(run=import_world)
 
 
 def generate(args: argparse.Namespace) -> int:
     from services.sim.generate import generate_office  # only this job needs it
+    from services.sim.people.walkers import walkers
 
     width, height = args.size
+    if args.people < 0:
+        print(f"whynav world generate: --people {args.people}: a count >= 0", file=sys.stderr)
+        return USAGE
     try:
         world = generate_office(args.seed, width, height, name=args.name, tour=args.targets)
-    except ValueError as e:
+        people = walkers(world, args.people, seed=args.seed) if args.people else None
+    except (ValueError, PeopleError) as e:
         print(f"whynav world generate: {e}", file=sys.stderr)
         return USAGE
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_bytes(world.to_json())
+    write_atomically(out, world.to_json())
+    beside = people_path(out)
+    if people is not None:
+        save_people_beside(out, people)
+    elif beside.is_file():
+        beside.unlink()  # an old floor's people do not walk this one
     rooms = len(world.target_sets["rooms"])
+    walking = f", {len(people.people)} people in {beside}" if people is not None else ""
     print(
         f"wrote {out}: {world.name}, {len(world.walls)} walls, {rooms} rooms, "
-        f"{len(world.target_sets['default'])} targets"
+        f"{len(world.target_sets['default'])} targets{walking}"
     )
     return 0
 
@@ -118,28 +161,45 @@ def import_world(args: argparse.Namespace) -> int:
         name = args.name if args.name is not None else folder.resolve().name
         source = args.source or describe_source(folder, sources.scene_name)
         result = import_menge(sources, name, source, composed)
-    except (MengeError, WorldError) as e:
+        people = None
+        if not args.no_people:
+            found = read_people_folder(args.folder, args.scene, args.behaviour)
+            people = import_people(found, result.world, seed=args.people_seed)
+    except (MengeError, WorldError, PeopleError) as e:
         print(f"whynav world import: {e}", file=sys.stderr)
         return e.code
     except ComposeError as e:
         print(f"whynav world import: {e}", file=sys.stderr)
         return USAGE
     written = []
+    out = Path(args.out)
+    beside = people_path(out)
+    with_people = people is not None and bool(people.spec.people)
+    report = result.report.to_json()
+    if args.report and people is not None:
+        joined = msgspec.json.decode(report)
+        joined["people"] = msgspec.json.decode(people.report.to_json())
+        report = msgspec.json.format(msgspec.json.encode(joined), indent=1) + b"\n"
     try:
         for path, data in (
-            (args.out, result.world.to_json()),
-            (args.report, result.report.to_json()),
+            (out, result.world.to_json()),
+            (beside if with_people else None, people.spec.to_json() if people else b""),
+            (args.report, report),
         ):
             if path is None:
                 continue
-            out = Path(path)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.write_bytes(data)
-            written.append(str(out))
+            target = Path(path)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_atomically(target, data)
+            written.append(str(target))
+        if not with_people and beside.is_file():
+            beside.unlink()  # an earlier import's people do not walk this floor
     except OSError as e:
         print(f"whynav world import: cannot write {e.filename}: {e.strerror}", file=sys.stderr)
         return USAGE
     lines = summary_lines(result.report) + detail_lines(result.report, None if args.verbose else 20)
+    if people is not None:
+        lines += report_lines(people.report, None if args.verbose else 20)
     print(f"wrote {' and '.join(written)}")
     print("\n".join(lines))
     return 0

@@ -4,6 +4,7 @@ each of its methods stands in for one line of `Simulator`."""
 
 from __future__ import annotations
 
+import msgspec
 import numpy as np
 import numpy.typing as npt
 
@@ -41,6 +42,9 @@ class PeopleOnFloor:
         )
         self.walk = Walk(self.crowd, ContactLog(body.radius, p.contacts.tolerance))
         self.rng = np.random.default_rng([seed, 0xDE7])
+        self._exact = msgspec.structs.replace(
+            p.detector, position_noise=0.0, heading_noise=0.0, speed_noise=0.0
+        )
 
     # Simulator._execute: forward, turn and pause.
     def drive(self, body: Body, distance: float) -> Motion:
@@ -59,8 +63,12 @@ class PeopleOnFloor:
         pose: Pose,
         ranges: FloatArray,
         laser: LaserGeometry,
+        *,
+        noise: bool = True,
     ) -> tuple[FloatArray, PeopleSeen]:
-        """The scan with people in it, and what the detector reports from it."""
+        """The scan with people in it, and what the detector reports from it; without
+        `noise` (a hypothetical scan) the report is exact and draws nothing from the
+        detector's generator, so asking what-ifs never changes a run."""
         crowd = self.crowd
         here = crowd.present
         ids = np.flatnonzero(here)
@@ -72,7 +80,7 @@ class PeopleOnFloor:
             crowd.headings[here],
             crowd.speeds[here],
             crowd.time,
-            self.params.detector,
+            self.params.detector if noise else self._exact,
             self.rng,
         )
         return scanned, seen
