@@ -3,6 +3,12 @@
 the target into the current waypoint, and the tier-1 Enforcer (after Victory, before the
 vetoes) follows it.
 
+A profile that looks at people (`social`) also hears what the people detector reports: it
+learns the crowd model from it, gives way first of all (tier 1: `give_way`, `keep_right`),
+lets no rule or vote choose a motion AvoidPeople vetoes (Victory and the Enforcer abstain
+rather than drive at someone), and lets the crowd Advisors vote. Without people (or with a
+profile that does not look at them) the cycle is exactly the one before.
+
 Pure: a scan, a target and the cycle's own memory in; one decision out. Randomness only
 from the seeded generator it was handed (ties between totals, and between plans).
 """
@@ -11,23 +17,27 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
 from common.actions import PAUSE, parse_action
-from common.records import Plan
+from common.people import CrowdModel, PeopleSeen
+from common.records import LaserGeometry, Plan, Pose
 from services.controller.advisors.base import Advisor
 from services.controller.advisors.commonsense import COMMONSENSE
+from services.controller.advisors.crowd import CROWD
 from services.controller.advisors.spatial import spatial_advisors
 from services.controller.enforcer import ENFORCER
+from services.controller.people_safety import Yielding, people_vetoes, yielding
 from services.controller.perception import Scan
-from services.controller.profile import ControllerProfile
+from services.controller.profile import ControllerProfile, PeopleRules
 from services.controller.situation import Mode, Situation, expected_positions
 from services.controller.tier1 import Geometry, avoid_walls, not_opposite, victory
 from services.controller.tier2.tier_two import Measures, TierTwo
+from services.spatial_model.crowd import CrowdLearner
 from services.spatial_model.queries import ModelIndex
 
 TIE_TOLERANCE = 1e-9
@@ -38,7 +48,7 @@ class Decision:
     """One decision, with everything its record needs."""
 
     action: str
-    tier: Literal["victory", "enforcer", "tier3"]
+    tier: Literal["victory", "enforcer", "give_way", "keep_right", "tier3"]
     mode: Mode
     goal: tuple[float, float]
     candidates: tuple[str, ...]
@@ -48,6 +58,11 @@ class Decision:
     timings: dict[str, float] = field(default_factory=dict)
     #: The tier-2 plan this decision followed (profiles with a tier 2), else None.
     plan: Plan | None = None
+    #: What the people detector reported, for a profile that looks at people (else None),
+    #: whom a give_way / keep_right decision yielded to, and the crowd model's revision.
+    people: PeopleSeen | None = None
+    yielded_to: tuple[int, ...] = ()
+    crowd_revision: int | None = None
 
 
 def normalise(values: np.ndarray) -> np.ndarray:
@@ -77,7 +92,13 @@ class DecisionCycle:
         if advisors is None:
             advisors = [COMMONSENSE[n] for n in profile.commonsense]
             advisors += spatial_advisors(profile.spatial, profile.trailer.visible_epsilon)
+            advisors += [CROWD[n] for n in profile.crowd]
         self.advisors: list[Advisor] = list(advisors)
+        self.people_rules: PeopleRules | None = profile.people
+        #: The crowd model learned from what the robot perceives (a profile with people).
+        self.crowd_learner: GrowingCrowd | None = None
+        if profile.people is not None:
+            self.crowd_learner = GrowingCrowd(profile.people.learner, seed)
         if tier_two is None and profile.tier2 is not None:
             body = Measures(
                 profile.robot_radius, profile.corridor_half_width, profile.target_radius
@@ -118,43 +139,88 @@ class DecisionCycle:
         self.rotate_mode = parse_action(action).kind in ("forward", "pause")
 
     def replay(
-        self, pose: tuple[float, float, float], action: str, scan: Scan | None = None
+        self,
+        pose: tuple[float, float, float],
+        action: str,
+        scan: Scan | None = None,
+        people: PeopleSeen | None = None,
     ) -> None:
         """Take back the memory of a decision made before (a run carried on from its log);
-        with its scan, tier 2's grid sees it again too."""
+        with its scan, tier 2's grid sees it again too, and with its people the crowd model."""
         self._remember(pose)
         self._chose(action)
-        if self.tier_two is not None and scan is not None:
-            self.tier_two.observe(scan)
+        self.see(scan, people)
 
-    def see(self, scan: Scan) -> None:
-        """A scan from a decision of an earlier target (a run carried on): tier 2's grid."""
+    def see(self, scan: Scan | None, people: PeopleSeen | None = None) -> None:
+        """A scan (and what the detector reported) from a decision of an earlier target (a
+        run carried on): tier 2's grid, and the crowd model."""
+        if scan is None:
+            return
+        seen = self._people(people)
         if self.tier_two is not None:
-            self.tier_two.observe(scan)
+            self.tier_two.observe(self._grid_scan(scan, seen))
+        self._learn_crowd(scan, seen)
+
+    def _people(self, people: PeopleSeen | None) -> PeopleSeen | None:
+        """What the detector reports, for a profile that looks at people."""
+        return people if self.people_rules is not None else None
+
+    def _learn_crowd(self, scan: Scan, people: PeopleSeen | None) -> CrowdModel | None:
+        if self.crowd_learner is None or people is None:
+            return None
+        return self.crowd_learner.observe(people, scan)
+
+    def _grid_scan(self, scan: Scan, people: PeopleSeen | None) -> Scan:
+        """The scan tier 2's grid sees: without the beams that end on a perceived person."""
+        rules = self.people_rules
+        if rules is None or people is None or not people.people or not rules.grid_without_people:
+            return scan
+        return without_people(scan, people, rules.person_reach)
 
     def decide(
-        self, scan: Scan, target: tuple[float, float], model: ModelIndex | None = None
+        self,
+        scan: Scan,
+        target: tuple[float, float],
+        model: ModelIndex | None = None,
+        people: PeopleSeen | None = None,
     ) -> Decision:
-        """Choose the next action toward `target` and remember it."""
+        """Choose the next action toward `target` and remember it; `people`: what the people
+        detector reports (read only by a profile that looks at people)."""
         start = time.perf_counter()
         timings: dict[str, float] = {}
+        seen = self._people(people)
+        crowd = self._learn_crowd(scan, seen)
         kmax = self.geometry.kmax(scan)
         mode: Mode = "turn" if self.rotate_mode else "move"
+        every = self.profile.actions.names
+        near = self._people_vetoes(scan, every, seen)
         mandate = victory(scan, target, self.geometry, kmax)  # Victory keeps the real target
+        if mandate in near:
+            mandate = None  # Victory abstains rather than drive at someone
+        yields = self._yielding(scan, seen)
         guidance = None
         if self.tier_two is not None:
-            mandated = mandate is not None
-            guidance = self.tier_two.guide(scan, target, model, kmax, self.history, mandated)
+            mandated = mandate is not None or yields is not None
+            grid_scan = self._grid_scan(scan, seen)
+            guidance = self.tier_two.guide(
+                scan, target, model, kmax, self.history, mandated, grid_scan=grid_scan
+            )
             timings.update(guidance.timings)
         self._remember((scan.x, scan.y, scan.theta))
-        every = self.profile.actions.names
         plan = guidance.plan if guidance is not None else None
-        if mandate is not None:
+        if yields is not None:
+            # Giving way comes first: nothing else moves the robot while someone crosses.
+            vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every) | near
+            action = yields.action if yields.action not in vetoes else PAUSE
+            rule = yields.rule if action == yields.action else "give_way"
+            decision = Decision(action, rule, mode, target, every, vetoes, {}, kmax, timings, plan)
+            decision = replace(decision, yielded_to=yields.people)
+        elif mandate is not None:
             # VICTORY chose among every action, whatever the alternation would have offered.
             decision = Decision(
                 mandate, "victory", mode, target, every, {}, {}, kmax, timings, plan
             )
-        elif guidance is not None and guidance.mandate is not None:
+        elif guidance is not None and guidance.mandate is not None and guidance.mandate not in near:
             assert guidance.point is not None
             vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every)
             decision = Decision(
@@ -163,7 +229,7 @@ class DecisionCycle:
                 mode,
                 guidance.point,
                 every,
-                vetoes,
+                vetoes | near,
                 {},
                 kmax,
                 timings,
@@ -171,10 +237,33 @@ class DecisionCycle:
             )
         else:
             goal = guidance.goal if guidance is not None else target
-            decision = self._vote(scan, goal, mode, kmax, model, timings, plan)
+            decision = self._vote(scan, goal, mode, kmax, model, timings, plan, seen, near, crowd)
+        if seen is not None:
+            revision = crowd.revision if crowd is not None else None
+            decision = replace(decision, people=seen, crowd_revision=revision)
         timings["decide_ms"] = (time.perf_counter() - start) * 1e3
         self._chose(decision.action)
         return decision
+
+    def _people_vetoes(
+        self, scan: Scan, actions: tuple[str, ...], people: PeopleSeen | None
+    ) -> dict[str, str]:
+        rules = self.people_rules
+        if rules is None or not rules.avoid or people is None or not people.people:
+            return {}
+        table = self.profile.actions
+        radius = self.profile.robot_radius
+        return people_vetoes(
+            scan.x, scan.y, scan.theta, actions, people, table, robot_radius=radius
+        )
+
+    def _yielding(self, scan: Scan, people: PeopleSeen | None) -> Yielding | None:
+        rules = self.people_rules
+        if rules is None or not rules.give_way or people is None or not people.people:
+            return None
+        table = self.profile.actions
+        radius = self.profile.robot_radius
+        return yielding(scan.x, scan.y, scan.theta, people, table, robot_radius=radius)
 
     def _vote(
         self,
@@ -185,15 +274,22 @@ class DecisionCycle:
         model: ModelIndex | None,
         timings: dict[str, float],
         plan: Plan | None = None,
+        people: PeopleSeen | None = None,
+        near: dict[str, str] | None = None,
+        crowd: CrowdModel | None = None,
     ) -> Decision:
         table = self.profile.actions
         mode_set = table.turn_set if mode == "turn" else table.move_set
         vetoes = avoid_walls(kmax, mode_set) | not_opposite(self.history, mode_set)
+        if near:
+            vetoes |= {a: v for a, v in near.items() if a in mode_set and a not in vetoes}
         candidates = tuple(a for a in mode_set if a not in vetoes)
         if candidates == (PAUSE,) or not candidates:
             return Decision(PAUSE, "tier3", mode, goal, (PAUSE,), vetoes, {}, kmax, timings, plan)
         px, py, turns = expected_positions(scan, candidates, table)
-        situation = Situation(scan, goal, mode, candidates, px, py, turns, self.visited, model)
+        situation = Situation(
+            scan, goal, mode, candidates, px, py, turns, self.visited, model, people, crowd
+        )
         comments: dict[str, dict[str, float]] = {}
         total = np.zeros(len(candidates))
         for advisor in self.advisors:
@@ -224,3 +320,53 @@ class DecisionCycle:
             timings,
             plan,
         )
+
+
+def without_people(scan: Scan, people: PeopleSeen, reach: float) -> Scan:
+    """The scan with every beam that ends within `reach` of a perceived person made "no
+    information" (NaN): what a map built from scans keeps of a floor with people walking."""
+    ex, ey = scan.endpoints
+    xy = np.array([(p.x, p.y) for p in people.people], dtype=np.float64)
+    d2 = (ex[:, None] - xy[None, :, 0]) ** 2 + (ey[:, None] - xy[None, :, 1]) ** 2
+    on_person = (d2 <= reach * reach).any(axis=1) & (scan.ranges < scan.range_max)
+    if not on_person.any():
+        return scan
+    ranges = np.where(on_person, np.nan, scan.ranges)
+    return Scan(
+        scan.x, scan.y, scan.theta, ranges, scan.angle_min, scan.angle_increment, scan.range_max
+    )
+
+
+class GrowingCrowd:
+    """The crowd model of a robot that has no map: a CrowdLearner over cells of a fixed
+    lattice (multiples of the cell size from 0, 0) that grows, never moving a cell, to cover
+    what the laser has seen. The model is made again only when a new observation was learned
+    (at most once a simulated second)."""
+
+    def __init__(self, learner: str, seed: int) -> None:
+        self.learner_name = learner
+        self.seed = seed
+        self.learner: CrowdLearner | None = None
+        self._model: CrowdModel | None = None
+
+    def observe(self, people: PeopleSeen, scan: Scan) -> CrowdModel | None:
+        """Learn from one report and its scan; the model (None before any observation)."""
+        laser = LaserGeometry(
+            beams=scan.n,
+            angle_min=scan.angle_min,
+            angle_increment=scan.angle_increment,
+            range_max=scan.range_max,
+        )
+        ex, ey = scan.endpoints
+        finite = np.isfinite(ex) & np.isfinite(ey)
+        xs = [scan.x, *ex[finite].tolist(), *(p.x for p in people.people)]
+        ys = [scan.y, *ey[finite].tolist(), *(p.y for p in people.people)]
+        box = (min(xs), min(ys), max(xs), max(ys))
+        if self.learner is None:
+            self.learner = CrowdLearner.around(*box, learner=self.learner_name, seed=self.seed)
+        else:
+            self.learner.cover(*box)
+        pose = Pose(scan.x, scan.y, scan.theta)
+        if self.learner.observe(people, pose, scan.ranges, laser) or self._model is None:
+            self._model = self.learner.model()
+        return self._model if self._model.learned else None

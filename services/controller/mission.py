@@ -120,7 +120,7 @@ class Mission:
         step = Step()
         scan = Scan.from_state(state)
         model, revision = self.model()
-        decision = self.cycle.decide(scan, self.target, model)
+        decision = self.cycle.decide(scan, self.target, model, state.people)
         self.task_decisions += 1
         step.action = decision.action
         step.record = decision_record(
@@ -151,9 +151,10 @@ class Mission:
             scan = _scan_of(record)
             if record.task == self.task:
                 self.task_decisions += 1
-                self.cycle.replay(record.pose, record.chosen, scan)
+                self.cycle.replay(record.pose, record.chosen, scan, record.people)
             elif scan is not None:
-                self.cycle.see(scan)  # tier 2's grid keeps what every earlier target showed
+                # tier 2's grid and the crowd model keep what every earlier target showed
+                self.cycle.see(scan, record.people)
 
 
 def _scan_of(record: DecisionRecord) -> Scan | None:
@@ -202,6 +203,9 @@ def decision_record(
         model_revision=revision,
         timings=decision.timings,
         plan=decision.plan,
+        people=decision.people,
+        yielded_to=list(decision.yielded_to),
+        crowd_revision=decision.crowd_revision,
         # tier 3 pursues a waypoint, not the target itself
         plan_active=decision.plan is not None
         and decision.plan.current < len(decision.plan.waypoints),

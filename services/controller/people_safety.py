@@ -17,6 +17,8 @@ aside (the smallest right turn: keep right) when someone comes head on.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -103,7 +105,18 @@ def people_vetoes(
     return vetoes
 
 
-def give_way(
+@dataclass(frozen=True)
+class Yielding:
+    """What GiveWay mandates and why: `give_way` (a pause: someone crosses the robot's way)
+    or `keep_right` (the smallest right turn: someone comes head on), and whom it yields to
+    (the detector's ids)."""
+
+    action: str
+    rule: Literal["give_way", "keep_right"]
+    people: tuple[int, ...]
+
+
+def yielding(
     x: float,
     y: float,
     theta: float,
@@ -111,8 +124,8 @@ def give_way(
     table: ActionSet,
     params: SafetyParams | None = None,
     robot_radius: float = ROBOT_RADIUS,
-) -> str | None:
-    """The action GiveWay mandates (a pause, or the smallest right turn), or None."""
+) -> Yielding | None:
+    """GiveWay's mandate with its reason and the people it yields to, or None."""
     p = params or people_control().safety
     if people is None or not people.people:
         return None
@@ -128,6 +141,25 @@ def give_way(
         return None
     headings = np.arctan2(v[:, 1], v[:, 0])
     angle = np.degrees(np.abs(np.remainder(headings - theta + np.pi, 2 * np.pi) - np.pi))
-    if np.any(conflict & (angle > p.head_on)):
-        return "right:1" if "right:1" in table else PAUSE
-    return PAUSE if np.any(conflict & (angle >= p.crossing)) else None
+    ids = np.array([q.id for q in people.people], dtype=np.int64)
+    head_on = conflict & (angle > p.head_on)
+    if head_on.any() and "right:1" in table:
+        return Yielding("right:1", "keep_right", tuple(int(i) for i in ids[head_on]))
+    crossing = conflict & (angle >= p.crossing)
+    if crossing.any():
+        return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
+    return None
+
+
+def give_way(
+    x: float,
+    y: float,
+    theta: float,
+    people: PeopleSeen | None,
+    table: ActionSet,
+    params: SafetyParams | None = None,
+    robot_radius: float = ROBOT_RADIUS,
+) -> str | None:
+    """The action GiveWay mandates (a pause, or the smallest right turn), or None."""
+    found = yielding(x, y, theta, people, table, params, robot_radius)
+    return found.action if found is not None else None

@@ -15,11 +15,25 @@ from common.actions import ActionSet, action_set
 from common.validation import dotted, error_message, field_of
 from services.controller.tier2.params import Tier2Error, Tier2Params, parse_tier2
 
-PROFILES = ("paper", "spec", "head", "plan")
+PROFILES = ("paper", "spec", "head", "plan", "social")
 
 
 CommonsenseName = Literal["BigStep", "ElbowRoom", "Explorer", "GoAround", "Greedy"]
 SpatialName = Literal["Access", "Convey", "Enter", "Exit", "Trailer", "Unlikely"]
+CrowdName = Literal[
+    "Interpersonal",
+    "Front",
+    "Rear",
+    "Side",
+    "Visible",
+    "CrowdAvoid",
+    "RiskAvoid",
+    "FlowAvoid",
+    "FindTheCrowd",
+    "FindTheRisk",
+    "FindTheFlow",
+]
+CrowdLearnerName = Literal["counts", "discount", "cusum", "thompson"]
 
 
 class ControllerProfileError(ValueError):
@@ -66,6 +80,24 @@ class _ExplorerTable(_Table, frozen=True):
 class _AdvisorTable(_Table, frozen=True):
     commonsense: tuple[CommonsenseName, ...]
     spatial: tuple[SpatialName, ...]
+    #: The crowd Advisors (advisors/crowd.py): only a profile that looks at people has them.
+    crowd: tuple[CrowdName, ...] = ()
+
+
+class PeopleRules(_Table, frozen=True):
+    """How a profile treats the people its detector reports (the `social` profile's
+    `[people]`); a profile without the table does not look at people at all."""
+
+    #: AvoidPeople: veto a motion that would bring the body too near a perceived person.
+    avoid: bool = True
+    #: Give way: wait for someone crossing the robot's way, step right for someone head on.
+    give_way: bool = True
+    #: The crowd model the robot learns online from what it perceives, and its learner.
+    learner: CrowdLearnerName = "cusum"
+    #: Tier 2's occupancy grid leaves out the beams that end on a perceived person (people
+    #: are no walls), beams ending within this of one (m, centre to beam end).
+    grid_without_people: bool = True
+    person_reach: float = 0.45
 
 
 class _ProfileFile(_Table, frozen=True):
@@ -83,6 +115,7 @@ class _ProfileFile(_Table, frozen=True):
     explorer: _ExplorerTable
     advisors: _AdvisorTable
     trailer: TrailerParams = TrailerParams()
+    people: PeopleRules | None = None
     tier2: Any = None
 
 
@@ -103,6 +136,10 @@ class ControllerProfile:
     trailer: TrailerParams = field(default_factory=TrailerParams)
     #: SemaFORR's deliberative tier 2 (the `plan` profile); None: the paper's two tiers.
     tier2: Tier2Params | None = None
+    #: The crowd Advisors, in consultation order after the others (the `social` profile).
+    crowd: tuple[str, ...] = ()
+    #: How the robot treats people (the `social` profile); None: it does not look at them.
+    people: PeopleRules | None = None
 
     @property
     def corridor_half_width(self) -> float:
@@ -119,7 +156,7 @@ class ControllerProfile:
 
     @property
     def advisors(self) -> tuple[str, ...]:
-        return self.commonsense + self.spatial
+        return self.commonsense + self.spatial + self.crowd
 
 
 def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
@@ -138,6 +175,12 @@ def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
         actions = action_set(f.action_set)
     except KeyError as e:
         raise ControllerProfileError(f"action_set: {e.args[0]}") from None
+    if f.advisors.crowd and f.people is None:
+        raise ControllerProfileError(
+            "advisors.crowd: crowd Advisors need a [people] table (a profile that looks at people)"
+        )
+    if f.people is not None and not f.people.person_reach > 0:
+        raise ControllerProfileError(f"people.person_reach: {f.people.person_reach} must be > 0")
     try:
         tier2 = parse_tier2(f.tier2) if f.tier2 is not None else None
     except Tier2Error as e:
@@ -157,6 +200,8 @@ def parse_controller_profile(data: dict[str, Any]) -> ControllerProfile:
         spatial=f.advisors.spatial,
         trailer=f.trailer,
         tier2=tier2,
+        crowd=f.advisors.crowd,
+        people=f.people,
     )
 
 

@@ -222,7 +222,7 @@ class ControllerQueries:
                 "target",
             )
         model, revision = self.model()
-        decision = cycle.decide(Scan.from_state(state), target, model)
+        decision = cycle.decide(Scan.from_state(state), target, model, state.people)
         record = decision_record(
             decision, state, target, ident=0, run="hypothetical", revision=revision
         )

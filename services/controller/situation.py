@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from common.actions import ActionSet, parse_action
+from common.people import CrowdModel, PeopleSeen
 from services.controller.perception import Scan
 from services.spatial_model.queries import ModelIndex
 
@@ -35,6 +36,10 @@ class Situation:
     visited: FloatArray
     #: The learned spatial model, for the spatial Advisors (None before any learning).
     model: ModelIndex | None = None
+    #: The people the detector reports and the crowd model learned from what the robot
+    #: perceived, for the crowd Advisors (None: a profile that does not look at people).
+    people: PeopleSeen | None = None
+    crowd: CrowdModel | None = None
 
 
 def expected_positions(

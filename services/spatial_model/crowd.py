@@ -20,7 +20,14 @@ import numpy.typing as npt
 
 from common.people import FLOW_DIRECTIONS, CrowdModel, PeopleSeen
 from common.records import LaserGeometry, Pose
-from services.spatial_model.crowd_learners import Counts, Cusum, Discounted, Learner, Thompson
+from services.spatial_model.crowd_learners import (
+    Counts,
+    Cusum,
+    Discounted,
+    Learner,
+    Thompson,
+    regridded,
+)
 from services.spatial_model.crowd_params import CrowdParams, crowd_params
 
 FloatArray = npt.NDArray[np.float64]
@@ -40,6 +47,29 @@ class CrowdGrid:
     @property
     def cells(self) -> int:
         return self.width * self.height
+
+    def covers(self, xmin: float, ymin: float, xmax: float, ymax: float) -> bool:
+        x0, y0 = self.origin
+        x1, y1 = x0 + self.width * self.cell, y0 + self.height * self.cell
+        return x0 <= xmin and y0 <= ymin and xmax < x1 and ymax < y1
+
+    def grown(
+        self, xmin: float, ymin: float, xmax: float, ymax: float, margin: float
+    ) -> tuple[CrowdGrid, npt.NDArray[np.int64]]:
+        """A grid of the same cells (whole cells added on each side, `margin` m beyond the
+        box where it grows) covering this one and the box, and where each old cell went."""
+        c = self.cell
+        x0, y0 = self.origin
+        x1, y1 = x0 + self.width * c, y0 + self.height * c
+        left = math.ceil(max(0.0, x0 - (xmin - margin)) / c) if xmin < x0 else 0
+        down = math.ceil(max(0.0, y0 - (ymin - margin)) / c) if ymin < y0 else 0
+        right = math.ceil(max(0.0, (xmax + margin) - x1) / c) if xmax >= x1 else 0
+        up = math.ceil(max(0.0, (ymax + margin) - y1) / c) if ymax >= y1 else 0
+        new = CrowdGrid((x0 - left * c, y0 - down * c, x1 + right * c, y1 + up * c), c)
+        # Rounding must not shave a cell: the sizes are counted, not measured.
+        new.width, new.height = self.width + left + right, self.height + down + up
+        i, j = np.divmod(np.arange(self.cells), self.width)
+        return new, np.asarray((i + down) * new.width + (j + left), dtype=np.int64)
 
     def index(self, x: FloatArray, y: FloatArray) -> npt.NDArray[np.int64]:
         """Row-major cell of each point, -1 off the grid."""
@@ -104,6 +134,40 @@ class CrowdLearner:
         self.observations = 0
         self.revision = 0
         self.last: float | None = None
+
+    @classmethod
+    def around(
+        cls,
+        xmin: float,
+        ymin: float,
+        xmax: float,
+        ymax: float,
+        learner: str = "counts",
+        params: CrowdParams | None = None,
+        seed: int = 0,
+    ) -> CrowdLearner:
+        """A learner for a robot with no map: a grid round a box (what it has seen so far)
+        on the lattice of whole cells from (0, 0), that `cover` grows as it sees more."""
+        p = params or crowd_params()
+        c, m = p.grid.cell, p.grid.grow_margin
+        x0, y0 = math.floor((xmin - m) / c) * c, math.floor((ymin - m) / c) * c
+        x1, y1 = math.ceil((xmax + m) / c) * c, math.ceil((ymax + m) / c) * c
+        return cls((x0, y0, max(x1, x0 + c), max(y1, y0 + c)), learner, p, seed)
+
+    def cover(self, xmin: float, ymin: float, xmax: float, ymax: float) -> bool:
+        """Grow the grid (keeping every cell and what it learned) to cover the box, unless it
+        would pass `grid.max_cells`; whether it grew."""
+        grid = self.grid
+        if grid.covers(xmin, ymin, xmax, ymax):
+            return False
+        new, moved = grid.grown(xmin, ymin, xmax, ymax, self.params.grid.grow_margin)
+        if new.cells > self.params.grid.max_cells:
+            return False
+        self.learner.regrid(new.cells, moved)
+        self.risk = np.asarray(regridded(self.risk, new.cells, moved))
+        self.visits = np.asarray(regridded(self.visits, new.cells, moved))
+        self.grid = new
+        return True
 
     def observe(
         self, seen: PeopleSeen, pose: Pose, ranges: FloatArray, laser: LaserGeometry

@@ -8,7 +8,7 @@ on every exposed cell at once (numpy).
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +35,17 @@ class Learner(Protocol):
 
     def density(self) -> FloatArray: ...
 
+    def regrid(self, cells: int, moved: IntArray) -> None:
+        """The grid grew to `cells` cells; old cell k is new cell `moved[k]`."""
+        ...
+
+
+def regridded(values: npt.NDArray[np.generic], cells: int, moved: IntArray) -> npt.NDArray[Any]:
+    """Per-cell values (first axis: cells) on a grown grid: new cells hold zeros."""
+    out = np.zeros((cells, *values.shape[1:]), dtype=values.dtype)
+    out[moved] = values
+    return out
+
 
 def _rate(counts: FloatArray, exposures: FloatArray) -> FloatArray:
     return np.asarray(np.where(exposures > 0, counts / np.maximum(exposures, 1e-12), 0.0))
@@ -58,6 +69,12 @@ class Counts:
 
     def density(self) -> FloatArray:
         return _rate(self.counts, self.exposures)
+
+    def regrid(self, cells: int, moved: IntArray) -> None:
+        self.counts = regridded(self.counts, cells, moved)
+        self.exposures = regridded(self.exposures, cells, moved)
+        self.flows = regridded(self.flows, cells, moved)
+        self.changes = regridded(self.changes, cells, moved)
 
 
 class Discounted(Counts):
@@ -92,6 +109,15 @@ class Cusum(Counts):
         self._since: dict[str, tuple[FloatArray, FloatArray, FloatArray]] = {
             side: (np.zeros(cells), np.zeros(cells), np.zeros((cells, FLOW_DIRECTIONS)))
             for side in ("up", "down")
+        }
+
+    def regrid(self, cells: int, moved: IntArray) -> None:
+        super().regrid(cells, moved)
+        self.up = regridded(self.up, cells, moved)
+        self.down = regridded(self.down, cells, moved)
+        self._since = {
+            side: tuple(regridded(a, cells, moved) for a in arrays)  # type: ignore[misc]
+            for side, arrays in self._since.items()
         }
 
     def _step(

@@ -11,6 +11,8 @@ import msgspec
 
 class GridParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     cell: float
+    grow_margin: float
+    max_cells: int
 
 
 class ObserveParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

@@ -62,6 +62,10 @@ class TierOneTexts(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     confidence: str
     why_not_suffix: str
     why_with_typo: str | None = None
+    #: A rule that yields to people (give_way, keep_right): the texts when it yielded to more
+    #: than one person, with {count}; `why` and the others speak of one.
+    why_many: str | None = None
+    why_not_suffix_many: str | None = None
 
 
 class Switches(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -124,6 +128,9 @@ class _OnlyPause(_Strict):
     moves_confidence: str
     other_why: str
     other_confidence: str
+    #: AvoidPeople (with AvoidWalls at most) left only the pause: people were too close.
+    people_why: str
+    people_confidence: str
 
 
 class _DecidedBy(_Strict):
@@ -134,6 +141,9 @@ class _DecidedBy(_Strict):
     only_pause: str
     tier1: str
     tier3: str
+    #: The rules that yield to people (the `social` controller profile).
+    give_way: str
+    keep_right: str
 
 
 class _Distances(_Strict):

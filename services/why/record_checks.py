@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from common.actions import PAUSE, ActionNameError, ActionSet, parse_action
-from common.records import VETOERS, DecisionRecord, Plan, Tier, Waypoint
+from common.records import VETOERS, YIELDING_TIERS, DecisionRecord, Plan, Tier, Waypoint
 from common.validation import MAX_DECISION_ID, RecordError
 from services.why.profile import WhyProfile
 
@@ -115,7 +115,28 @@ def validate_record(record: DecisionRecord, table: ActionSet) -> Tier:
             )
     if record.plan is not None:
         validate_plan(record.plan)
+    _check_people(record, tier)
     return tier
+
+
+def _check_people(record: DecisionRecord, tier: Tier) -> None:
+    """Whom a decision yielded to must be people it perceived, and a rule that yields names
+    them (what Why says of them is what the record holds)."""
+    seen = {p.id for p in record.people.people} if record.people is not None else set()
+    for i, ident in enumerate(record.yielded_to):
+        if ident not in seen:
+            raise RecordError(
+                "unknown_person",
+                f"yielded_to[{i}]: person {ident} is not among the people the decision "
+                "perceived (people)",
+                "yielded_to",
+            )
+    if tier in YIELDING_TIERS and not record.yielded_to:
+        raise RecordError(
+            "no_one_yielded_to",
+            f"yielded_to: a {tier} decision names the people it yielded to",
+            "yielded_to",
+        )
 
 
 def _bad_plan(field: str, problem: str) -> RecordError:
@@ -201,6 +222,12 @@ def check_advisors(record: DecisionRecord, profile: WhyProfile) -> None:
 
 
 def check_tier(tier: str, profile: WhyProfile) -> None:
+    if tier in YIELDING_TIERS:
+        if tier not in profile.tier1:
+            raise RecordError(
+                "unknown_tier", f"tier: the {profile.name} profile cannot explain {tier}", "tier"
+            )
+        return
     if tier not in ("victory", "enforcer", "tier3") and not profile.switches.original_tier_codes:
         raise RecordError(
             "unknown_tier",

@@ -34,10 +34,16 @@ def tier_one(record: DecisionRecord, tier: Tier, profile: WhyProfile) -> Explain
     template = texts.why
     if profile.switches.tier_1_8_typo and texts.why_with_typo:
         template = texts.why_with_typo
+    suffix_template = texts.why_not_suffix
+    # A rule that yielded to people speaks of as many as it yielded to (the record says).
+    count = len(record.yielded_to)
+    if count > 1:
+        template = texts.why_many or template
+        suffix_template = texts.why_not_suffix_many or suffix_template
     # The Enforcer's texts name the waypoint it heads for; the others have no {waypoint}.
     waypoint = goal_name(record, profile.waypoints)
-    why = template.format(action=profile.ing(record.chosen), waypoint=waypoint)
-    suffix = texts.why_not_suffix.format(waypoint=waypoint)
+    why = template.format(action=profile.ing(record.chosen), waypoint=waypoint, count=count)
+    suffix = suffix_template.format(waypoint=waypoint, count=count)
     lines: list[WhyNotAnswer] = []
     honour_vetoes = tier not in _VETOES_IGNORED
     for name in _tier_one_alternatives(record, profile):

@@ -104,13 +104,15 @@ class TierTwo:
         kmax: int,
         history: list[str],
         mandated: bool = False,
+        grid_scan: Scan | None = None,
     ) -> Guidance:
         """This decision's guidance. `kmax` and `history` are the cycle's (the Enforcer keeps
         to AvoidWalls' reach and NotOpposite); `mandated`: a higher rule (Victory) decides,
-        so the Enforcer does not act."""
+        so the Enforcer does not act; `grid_scan`: what the grid sees instead of `scan` (the
+        scan without the beams that ended on people)."""
         began = time.perf_counter()
         timings: dict[str, float] = {}
-        self.observe(scan)
+        self.observe(grid_scan if grid_scan is not None else scan)
         grid = self.grid
         assert grid is not None
         timings["grid_ms"] = (time.perf_counter() - began) * 1e3
