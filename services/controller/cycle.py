@@ -37,7 +37,7 @@ from services.controller.profile import ControllerProfile, PeopleRules
 from services.controller.situation import Mode, Situation, expected_positions
 from services.controller.tier1 import Geometry, avoid_walls, not_opposite, victory
 from services.controller.tier2.tier_two import Measures, TierTwo
-from services.spatial_model.crowd import CrowdLearner
+from services.spatial_model.crowd import CrowdKeeper
 from services.spatial_model.queries import ModelIndex
 
 TIE_TOLERANCE = 1e-9
@@ -95,10 +95,11 @@ class DecisionCycle:
             advisors += [CROWD[n] for n in profile.crowd]
         self.advisors: list[Advisor] = list(advisors)
         self.people_rules: PeopleRules | None = profile.people
-        #: The crowd model learned from what the robot perceives (a profile with people).
-        self.crowd_learner: GrowingCrowd | None = None
+        #: The crowd model learned from what the robot perceives (a profile with people); the
+        #: learner service learns the same one from the decision log.
+        self.crowd_learner: CrowdKeeper | None = None
         if profile.people is not None:
-            self.crowd_learner = GrowingCrowd(profile.people.learner, seed)
+            self.crowd_learner = CrowdKeeper(profile.people.learner, seed)
         if tier_two is None and profile.tier2 is not None:
             body = Measures(
                 profile.robot_radius, profile.corridor_half_width, profile.target_radius
@@ -168,7 +169,14 @@ class DecisionCycle:
     def _learn_crowd(self, scan: Scan, people: PeopleSeen | None) -> CrowdModel | None:
         if self.crowd_learner is None or people is None:
             return None
-        return self.crowd_learner.observe(people, scan)
+        laser = LaserGeometry(
+            beams=scan.n,
+            angle_min=scan.angle_min,
+            angle_increment=scan.angle_increment,
+            range_max=scan.range_max,
+        )
+        pose = Pose(scan.x, scan.y, scan.theta)
+        return self.crowd_learner.observe(people, pose, scan.ranges, laser)
 
     def _grid_scan(self, scan: Scan, people: PeopleSeen | None) -> Scan:
         """The scan tier 2's grid sees: without the beams that end on a perceived person."""
@@ -335,38 +343,3 @@ def without_people(scan: Scan, people: PeopleSeen, reach: float) -> Scan:
     return Scan(
         scan.x, scan.y, scan.theta, ranges, scan.angle_min, scan.angle_increment, scan.range_max
     )
-
-
-class GrowingCrowd:
-    """The crowd model of a robot that has no map: a CrowdLearner over cells of a fixed
-    lattice (multiples of the cell size from 0, 0) that grows, never moving a cell, to cover
-    what the laser has seen. The model is made again only when a new observation was learned
-    (at most once a simulated second)."""
-
-    def __init__(self, learner: str, seed: int) -> None:
-        self.learner_name = learner
-        self.seed = seed
-        self.learner: CrowdLearner | None = None
-        self._model: CrowdModel | None = None
-
-    def observe(self, people: PeopleSeen, scan: Scan) -> CrowdModel | None:
-        """Learn from one report and its scan; the model (None before any observation)."""
-        laser = LaserGeometry(
-            beams=scan.n,
-            angle_min=scan.angle_min,
-            angle_increment=scan.angle_increment,
-            range_max=scan.range_max,
-        )
-        ex, ey = scan.endpoints
-        finite = np.isfinite(ex) & np.isfinite(ey)
-        xs = [scan.x, *ex[finite].tolist(), *(p.x for p in people.people)]
-        ys = [scan.y, *ey[finite].tolist(), *(p.y for p in people.people)]
-        box = (min(xs), min(ys), max(xs), max(ys))
-        if self.learner is None:
-            self.learner = CrowdLearner.around(*box, learner=self.learner_name, seed=self.seed)
-        else:
-            self.learner.cover(*box)
-        pose = Pose(scan.x, scan.y, scan.theta)
-        if self.learner.observe(people, pose, scan.ranges, laser) or self._model is None:
-            self._model = self.learner.model()
-        return self._model if self._model.learned else None

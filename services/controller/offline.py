@@ -7,6 +7,7 @@ import math
 import sys
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,6 +19,9 @@ from services.controller.drive import Hooks, drive
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile, tuned
 from services.controller.tier2.params import with_overrides
+from services.sim.people.social_runs import LegSpan
+from services.sim.people.spec import PeopleSpec
+from services.sim.people.track_log import TrackSample, TrackSampler
 from services.sim.shortest import ShortestPaths
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import World
@@ -176,3 +180,94 @@ def _place_near(sim: Simulator, target: tuple[float, float]) -> SensorState:
             except RecordError:
                 continue
     return sim.state
+
+
+@dataclass
+class SocialRun:
+    """A run among people, in-process: the outcome, the track samples the metrics are
+    measured from (services/sim/people/social_runs.py), the legs in simulated time and the
+    path of each leg, and the decisions by tier."""
+
+    reached: int
+    total: int
+    samples: list[TrackSample]
+    legs: list[LegSpan]
+    paths: list[list[tuple[float, float]]]
+    tiers: Counter[str]
+    wall_s: float
+    decisions: int
+
+
+def navigate_among_people(
+    world: World,
+    people: PeopleSpec | None,
+    targets: list[tuple[float, float]],
+    profile_name: str,
+    seed: int,
+    limit: int | None = None,
+    observe: Callable[[DecisionRecord], None] | None = None,
+) -> SocialRun:
+    """One run over `targets` on a floor with `people` (same seed: the same crowd and the
+    same run), sampling as the sim service's track log does; no leg is restarted (a target
+    given up is left from where the robot stands). `observe`: every decision's record."""
+    profile = load_controller_profile(profile_name)
+    if limit is not None:
+        profile = tuned(profile, decision_limit=limit)
+    keeper = ModelKeeper()
+    sim = Simulator(world, SimConfig(actions=profile.actions.name, seed=seed), people)
+    cycle = DecisionCycle(profile, seed=seed)
+    mission = Mission(
+        targets, cycle, run="social", model=lambda: (keeper.index, keeper.model.revision)
+    )
+    sampler = TrackSampler()
+    samples = [sampler.sample(sim.time, sim.state.pose, sim.truth(), reset=True)]
+    legs: list[LegSpan] = []
+    paths: list[list[tuple[float, float]]] = []
+    began_at = {"time": 0.0}
+    leg: list[tuple[float, float]] = [(sim.state.pose.x, sim.state.pose.y)]
+    tiers: Counter[str] = Counter()
+    count = 0
+
+    def events(happened: list[TaskEvent], state: SensorState) -> SensorState:
+        nonlocal leg
+        for event in happened:
+            keeper.observe_event(event)
+            if event.kind == "started":
+                began_at["time"] = event.time
+                leg = [(state.pose.x, state.pose.y)]
+            elif event.kind in ("reached", "abandoned") and event.target is not None:
+                legs.append(
+                    LegSpan(event.task, event.target, began_at["time"], event.time, event.kind)
+                )
+                paths.append([*leg, (state.pose.x, state.pose.y)])
+        return state
+
+    def decided(record: DecisionRecord) -> None:
+        nonlocal count
+        keeper.observe_record(record)
+        tiers[str(record.tier)] += 1
+        count += 1
+        if record.pose is not None:
+            leg.append((record.pose[0], record.pose[1]))
+        if observe is not None:
+            observe(record)
+
+    def acted(result: ActResult) -> None:
+        samples.append(
+            sampler.sample(
+                result.time, result.state.pose, sim.truth(), result.contacts, result.collided
+            )
+        )
+
+    began = time.perf_counter()
+    drive(sim, mission, sim.state, Hooks(events=events, decided=decided, acted=acted))
+    return SocialRun(
+        reached=mission.outcomes.count("reached"),
+        total=len(targets),
+        samples=samples,
+        legs=legs,
+        paths=paths,
+        tiers=tiers,
+        wall_s=time.perf_counter() - began,
+        decisions=count,
+    )

@@ -13,9 +13,12 @@ from common.occupancy import OCCUPANCY_FILE, load_occupancy
 from services.controller.profile import PROFILES as CONTROLLER_PROFILES
 from services.controller.profile import load_controller_profile
 from services.experiment.collect import collect
+from services.experiment.people import people_measures
 from services.experiment.report import navigation, plot_histograms, plot_paths, report_md, versions
 from services.ops.deploy import StackError, interrupt_on_sigterm
 from services.ops.stack import StackOptions, free_port
+from services.sim.people.track_log import TRACKS_FILE
+from services.sim.plot import plot_paths_over_heat
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
 from services.spatial_model.plot import plot_model, plot_occupancy
@@ -81,6 +84,11 @@ def main(args: argparse.Namespace) -> int:
         return INTERRUPTED
     reach = load_controller_profile(args.profile).target_radius
     nav = navigation(world, run.legs, reach)
+    assert run.stack is not None
+    people = people_measures(world, run.events, run.stack / "sim" / TRACKS_FILE)
+    if people is not None:
+        for row, leg in zip(nav["legs"], people.legs, strict=False):
+            row["social"] = leg
     report = {
         "targets": nav["targets"],
         **run.aggregate.report(),
@@ -95,11 +103,21 @@ def main(args: argparse.Namespace) -> int:
         "path_ratio_p90": nav["path_ratio_p90"],
         "explained": run.explained,
         "versions": versions(),
+        **({"social": people.run, "people": people.count} if people is not None else {}),
         "legs": nav["legs"],
     }
     (out / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     (out / "report.md").write_text(report_md(report, command))
     plot_paths(world, run.legs, out / "paths.png")
+    if people is not None:
+        plot_paths_over_heat(
+            world,
+            people.heat,
+            people.cell,
+            {args.profile: [leg.path for leg in run.legs]},
+            out / "paths_people.png",
+            f"{world.name}: the robot's paths ({args.profile}) over where people walked",
+        )
     plot_histograms(run, out / "statistics.png")
     assert run.stack is not None
     model, _ = store.load(run.stack / "model")

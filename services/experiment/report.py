@@ -133,6 +133,46 @@ def _pct(value: float) -> str:
     return f"{100 * value:.2f}%"
 
 
+def _m(value: float | None, unit: str, fmt: str = ".2f") -> str:
+    return "never" if value is None else f"{value:{fmt}}{unit}"
+
+
+def people_md(report: dict[str, Any]) -> list[str]:
+    """The social measures in words (a run among people), else nothing."""
+    s = report.get("social")
+    if not s:
+        return []
+    legs = [leg for leg in report["legs"] if leg.get("social")]
+    touched = [leg["task"] + 1 for leg in legs if leg["social"]["collisions_robot_on_person"]]
+    lines = [
+        "## Among people",
+        "",
+        f"{report.get('people', 0)} people walked the floor. The robot drove into someone "
+        f"{s['collisions_robot_on_person']} times and someone walked into the robot "
+        f"{s['collisions_person_on_robot']} times; it touched a wall {s['collisions_wall']} "
+        f"times. The closest it came to anyone was {_m(s['min_distance_to_person_m'], ' m')} "
+        f"(body to body), and the closest person was on average "
+        f"{_m(s['avg_distance_to_closest_person_m'], ' m')} away.",
+        "",
+        f"Someone was in its intimate space (under 0.45 m) "
+        f"{s['intimate_space_time_pct']:.1f}% of the time, in its personal space (0.45 to "
+        f"1.2 m) {s['personal_space_time_pct']:.1f}% and in its social space (1.2 to 3.6 m) "
+        f"{s['social_space_time_pct']:.1f}%; it stood still {s['time_not_moving_pct']:.1f}% "
+        f"of the time. It drove {s['path_length_m']:.0f} m, turning "
+        f"{_m(s['path_irregularity_rad_per_m'], ' rad')} per metre beyond what facing each "
+        f"goal needed.",
+        "",
+    ]
+    if touched:
+        lines += [f"Legs on which it drove into someone: {', '.join(map(str, touched))}.", ""]
+    lines += [
+        "Every measure is in report.json under `social`, for the run and for each leg; "
+        "`paths_people.png` draws the paths over a heat map of where people walked.",
+        "",
+    ]
+    return lines
+
+
 def report_md(report: dict[str, Any], command: str) -> str:
     paper = paper_figures()
     lines = [
@@ -170,6 +210,7 @@ def report_md(report: dict[str, Any], command: str) -> str:
             for leg in failed
         ]
         lines.append("")
+    lines += people_md(report)
     lines += [
         "## Table 4: explanations (this run / the paper)",
         "",

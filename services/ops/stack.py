@@ -22,7 +22,9 @@ from common.files import write_atomically
 from common.keys import DEFAULT_ROBOT
 from common.priority import Priority
 from common.zenoh_conf import DEFAULT_PORT
+from services.controller.profile import load_controller_profile
 from services.ops.secure import SecureDeployment
+from services.sim.people.track_log import TRACKS_FILE
 
 #: Where deployments keep their folders: ./runs, or the folder $WHYNAV_RUNS names.
 RUNS = Path(os.environ.get("WHYNAV_RUNS") or "runs")
@@ -124,13 +126,29 @@ def make_plan(
     world = ["--world", options.world] if options.world else []
     pace = ["--speed", str(options.speed)] if options.speed else []
     ahead = ["--priority", options.robot_priority]
+    # The crowd model the learner keeps is the one the controller learns: the same learner.
+    rules = load_controller_profile(options.profile).people
+    crowd = ["--crowd-learner", rules.learner] if rules is not None else []
     every = {
-        "sim": ["sim", *joining("sim"), *world, *pace, *ahead],
+        "sim": [
+            "sim",
+            *joining("sim"),
+            *world,
+            *pace,
+            *ahead,
+            "--seed",
+            str(options.seed),
+            "--tracks",
+            str(run_folder / "sim" / TRACKS_FILE),
+        ],
         "spatial_model": [
             "spatial-model",
             *joining("spatial_model"),
             "--run-dir",
             str(run_folder / "model"),
+            *crowd,
+            "--crowd-seed",
+            str(options.seed),
         ],
         "why": [
             "why",

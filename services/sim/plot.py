@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
@@ -68,4 +69,40 @@ def plot_world(world: World, out: str | Path, target_set: str | None = None) -> 
     ax.set_ylabel("y (m)")
     ax.set_title(f"{world.name}: {len(world.walls)} walls")
     ax.legend(loc="upper right", fontsize=7)
+    return save_figure(fig, out)
+
+
+def plot_paths_over_heat(
+    world: World,
+    heat: np.ndarray,
+    cell: float,
+    paths: dict[str, list[list[tuple[float, float]]]],
+    out: str | Path,
+    title: str = "",
+) -> Path:
+    """The robot's paths (one colour per label: a profile) over a heat map of where people
+    walked (`heat`: person-seconds per `cell` m cell, rows are y)."""
+    fig, ax = floor_axes(world, linewidth=0.6)
+    x0, y0, _, _ = world.bounds
+    ny, nx = heat.shape
+    shown = np.where(heat > 0, heat, np.nan)
+    image = ax.imshow(
+        shown,
+        origin="lower",
+        extent=(x0, x0 + nx * cell, y0, y0 + ny * cell),
+        cmap="Oranges",
+        interpolation="nearest",
+        zorder=0,
+    )
+    fig.colorbar(image, ax=ax, shrink=0.7, label="person-seconds per cell")
+    colours = ("tab:blue", "tab:green", "tab:purple", "tab:red")
+    for k, (label, legs) in enumerate(paths.items()):
+        colour = colours[k % len(colours)]
+        for n, leg in enumerate(legs):
+            if len(leg) > 1:
+                xs, ys = zip(*leg, strict=True)
+                ax.plot(xs, ys, color=colour, lw=0.7, alpha=0.8, label=label if n == 0 else None)
+    if paths:
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(title or f"{world.name}: paths over where people walked", fontsize=9)
     return save_figure(fig, out)

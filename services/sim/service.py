@@ -21,7 +21,7 @@ import msgspec
 from common.actions import Action as ActionRecord
 from common.actions import ActionNameError, action_set_names, parse_action
 from common.exit_codes import USAGE
-from common.people import PeopleSeen, PeopleTruth
+from common.people import Contact, PeopleSeen, PeopleTruth
 from common.priority import add_priority_argument, apply_priority
 from common.records import COORDINATE_LIMIT, Pose, ResetRequest, SensorState
 from common.requests import JSON, Reply, Request, decode_payload, encode_like
@@ -35,6 +35,7 @@ from services.sim.people.spec import (
     load_people,
     people_beside,
 )
+from services.sim.people.track_log import TrackWriter
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import (
     WorldError,
@@ -58,6 +59,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     people.add_argument(
         "--no-people", action="store_true", help="an empty floor, even if the world has people"
+    )
+    parser.add_argument(
+        "--tracks",
+        metavar="FILE",
+        help="on a floor with people, log the robot's pose, its contacts and everyone's "
+        "position after every action (the social metrics are measured from it)",
     )
     add_zenoh_arguments(parser, service=True)
     add_priority_argument(parser)
@@ -176,10 +183,12 @@ class SimService:
         publish: Callable[[SensorState], None],
         speed: float | None = None,
         publish_people: Callable[[PeopleSeen, PeopleTruth], None] | None = None,
+        tracks: TrackWriter | None = None,
     ) -> None:
         self.sim = sim
         self._publish_state = publish
         self._publish_people = publish_people
+        self.tracks = tracks
         #: Simulated seconds per wall-clock second, or None: as fast as it goes.
         self.speed = speed
         self.lock = threading.Lock()
@@ -198,6 +207,7 @@ class SimService:
             before = self.sim.time
             result = self.sim.act(action)
             self.publish(result.state)
+            self._track(result.contacts, result.collided)
             if self.speed is not None:
                 wait = (result.time - before) / self.speed - (time.monotonic() - began)
                 if wait > 0:
@@ -220,7 +230,21 @@ class SimService:
         with self.lock:
             state = self.sim.reset(ask.pose, world, people)
             self.publish(state)
+            self._track(reset=True)
         return encode_like(request, state)
+
+    def track_start(self) -> None:
+        """The first sample of the track log: where everything starts."""
+        with self.lock:
+            self._track(reset=True)
+
+    def _track(
+        self, contacts: list[Contact] | None = None, collided: bool = False, reset: bool = False
+    ) -> None:
+        truth = self.sim.truth()
+        if self.tracks is not None and truth is not None:
+            sim = self.sim
+            self.tracks.add(sim.time, sim.state.pose, truth, contacts, collided, reset)
 
     def people(self, request: Request) -> Reply:
         """What the detector reports now (an empty report on a floor without people)."""
@@ -290,7 +314,8 @@ def main(args: argparse.Namespace) -> int:
         return USAGE
     if sim.people is not None:
         log.info("%d people on the floor", int(sim.people.crowd.present.sum()))
-    return serve(sim, ZenohOptions.from_args(args), speed=speed)
+    tracks = TrackWriter(args.tracks) if args.tracks and sim.people is not None else None
+    return serve(sim, ZenohOptions.from_args(args), speed=speed, tracks=tracks)
 
 
 def world_people(
@@ -307,12 +332,22 @@ def world_people(
     return people_beside(path) if path is not None else None
 
 
-def serve(sim: Simulator, options: ZenohOptions, *, speed: float | None = None) -> int:
+def serve(
+    sim: Simulator,
+    options: ZenohOptions,
+    *,
+    speed: float | None = None,
+    tracks: TrackWriter | None = None,
+) -> int:
     """Serve the simulator's keys until stopped."""
-    return run_service("sim", options, lambda shell: _serve(shell, sim, speed))
+    try:
+        return run_service("sim", options, lambda shell: _serve(shell, sim, speed, tracks))
+    finally:
+        if tracks is not None:
+            tracks.close()
 
 
-def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
+def _serve(shell: Shell, sim: Simulator, speed: float | None, tracks: TrackWriter | None) -> None:
     keys = shell.keys
     publisher = shell.publisher(keys.sim_state, lossless=False)
     seen_out = shell.publisher(keys.sim_people, lossless=False)
@@ -323,7 +358,9 @@ def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
         seen_out.put(encoder.encode(seen))
         truth_out.put(encoder.encode(truth))
 
-    service = SimService(sim, lambda state: publisher.put(encoder.encode(state)), speed, people)
+    service = SimService(
+        sim, lambda state: publisher.put(encoder.encode(state)), speed, people, tracks
+    )
     routes = {
         keys.sim_act: service.act,
         keys.sim_reset: service.reset,
@@ -337,5 +374,6 @@ def _serve(shell: Shell, sim: Simulator, speed: float | None) -> None:
         shell.serve(key, handler, ahead=key == keys.sim_act)  # acting is the control loop
     shell.announce()
     service.publish(sim.state)
+    service.track_start()
     log.info("serving %s on %s (world %s)", keys.prefix, shell.options.router, sim.world.name)
     shell.run()

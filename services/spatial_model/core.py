@@ -12,10 +12,12 @@ from pathlib import Path
 
 import msgspec
 
+from common.people import CrowdModel
 from common.records import DecisionRecord, SpatialModel, TaskEvent
 from common.requests import MSGPACK, Reply, Request, encode_like
 from common.validation import RecordError
 from services.spatial_model import store
+from services.spatial_model.crowd_feed import CrowdFeed
 from services.spatial_model.keeper import ModelKeeper
 from services.spatial_model.ledger import StateLedger
 from services.spatial_model.recorder import first_of
@@ -36,12 +38,14 @@ FetchTasks = Callable[[int], list[TaskEvent]]
 class SpatialModelCore:
     """One worker thread feeds it; any number of query threads read the model."""
 
-    def __init__(self, keeper: ModelKeeper, folder: Path) -> None:
+    def __init__(self, keeper: ModelKeeper, folder: Path, crowd: CrowdFeed | None = None) -> None:
         self.keeper = keeper
         self.folder = folder
         self.changed = threading.Condition()
+        #: The crowd model, learned from every kept record's people in decision order.
+        self.crowd = crowd if crowd is not None else CrowdFeed()
         #: The states of the targets under way, as the log follower keeps them.
-        self.ledger = StateLedger(keeper.recorder)
+        self.ledger = StateLedger(keeper.recorder, self.crowd.add)
         self._records = msgspec.msgpack.Decoder(DecisionRecord)
         self._events = msgspec.msgpack.Decoder(TaskEvent)
         #: How many of the controller's task events of `_run` have been looked at.
@@ -83,6 +87,7 @@ class SpatialModelCore:
                 self.changed.notify_all()
         if event.kind in ("reached", "abandoned"):
             self.ledger.done(event)
+            self.crowd.save(self.folder)
         return learned
 
     def catch_up(self, run: str, tasks: FetchTasks, fill: Fill) -> list[SpatialModel]:
@@ -129,6 +134,37 @@ class SpatialModelCore:
                 "revision_not_reached",
                 f"min_revision: {wanted} not reached in {timeout:g} s; the model "
                 f"is at revision {model.revision}",
+                "min_revision",
+            )
+        if p.get("format") == "json":
+            return encode_like(Request(request.key, {"format": "json"}, None, ""), model)
+        return Reply(msgspec.msgpack.encode(model), MSGPACK)
+
+    def crowd_model(self, request: Request) -> Reply:
+        """The crowd model; with `min_revision=N`, wait (at most `timeout` s, capped at
+        MAX_WAIT) for it. Error `no_crowd_model` while nothing has been learned (a robot that
+        does not look at people, or none perceived yet)."""
+        p = request.parameters
+        wanted = _whole(p.get("min_revision", "0"), "min_revision")
+        timeout = _seconds(p.get("timeout", "5"))
+        feed = self.crowd
+        with feed.changed:
+            ok = feed.changed.wait_for(
+                lambda: feed.keeper.model is not None and feed.revision >= wanted, timeout
+            )
+            model: CrowdModel | None = feed.keeper.model
+        if model is None:
+            raise RecordError(
+                "no_crowd_model",
+                "crowd model: none learned yet (the controller's profile does not look at "
+                "people, or the robot has perceived nobody so far)",
+                "min_revision" if "min_revision" in p else None,
+            )
+        if not ok:
+            raise RecordError(
+                "revision_not_reached",
+                f"min_revision: {wanted} not reached in {timeout:g} s; the crowd model is at "
+                f"revision {model.revision}",
                 "min_revision",
             )
         if p.get("format") == "json":

@@ -227,3 +227,47 @@ class CrowdLearner:
             time=self.last or 0.0,
             revision=self.revision,
         )
+
+
+class CrowdKeeper:
+    """The crowd model of a robot that has no map, learned one decision state at a time: a
+    CrowdLearner over cells of the lattice of whole cells from (0, 0), grown (no cell ever
+    moving) to cover what the laser has seen. The controller keeps one to decide with, and
+    the learner service one learned from the decision log: the same states in the same
+    order, the same learner and seed, give the same model. The model is made again only
+    when a new observation was learned (at most once a simulated second)."""
+
+    def __init__(self, learner: str = "cusum", seed: int = 0, params: CrowdParams | None = None):
+        if learner not in LEARNERS:
+            raise ValueError(f"learner: {learner!r} is not one of {', '.join(LEARNERS)}")
+        self.learner_name = learner
+        self.seed = seed
+        self.params = params
+        self.learner: CrowdLearner | None = None
+        self._model: CrowdModel | None = None
+
+    @property
+    def model(self) -> CrowdModel | None:
+        """The newest model (None before any observation)."""
+        return self._model
+
+    def observe(
+        self, people: PeopleSeen, pose: Pose, ranges: FloatArray, laser: LaserGeometry
+    ) -> CrowdModel | None:
+        """Learn from one report and its scan; the model, once anything was observed."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        angles = pose.theta + laser.angle_min + np.arange(len(ranges)) * laser.angle_increment
+        ex, ey = pose.x + ranges * np.cos(angles), pose.y + ranges * np.sin(angles)
+        finite = np.isfinite(ex) & np.isfinite(ey)
+        xs = [pose.x, *ex[finite].tolist(), *(p.x for p in people.people)]
+        ys = [pose.y, *ey[finite].tolist(), *(p.y for p in people.people)]
+        box = (min(xs), min(ys), max(xs), max(ys))
+        if self.learner is None:
+            self.learner = CrowdLearner.around(
+                *box, learner=self.learner_name, params=self.params, seed=self.seed
+            )
+        else:
+            self.learner.cover(*box)
+        if self.learner.observe(people, pose, ranges, laser) or self._model is None:
+            self._model = self.learner.model()
+        return self._model if self._model.learned else None

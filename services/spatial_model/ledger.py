@@ -5,6 +5,7 @@ learned; ids up to the last target learned are done and never fetched again."""
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 
 import msgspec
 
@@ -22,8 +23,12 @@ class StateLedger:
     """The recorder of the states of the targets under way, kept through the log follower;
     thread-safe."""
 
-    def __init__(self, recorder: TaskRecorder) -> None:
+    def __init__(
+        self, recorder: TaskRecorder, kept: Callable[[DecisionRecord], object] | None = None
+    ) -> None:
+        """`kept`: also told of every record kept (the crowd model learns from them)."""
         self.recorder = recorder
+        self._kept = kept
         self._run: str | None = None
         self._latest = 0
         #: Decisions up to this id belong to targets whose end has been learned.
@@ -69,6 +74,8 @@ class StateLedger:
             self._digests[ident] = digest
             self._doubted.discard(ident)
             self.recorder.add(record)
+            if self._kept is not None:
+                self._kept(record)
             self._latest = max(self._latest, ident)
             while len(self._digests) > DIGESTS_KEPT:
                 del self._digests[next(iter(self._digests))]

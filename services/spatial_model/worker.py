@@ -6,10 +6,12 @@ missed while the learner or the router was away caught up on (docs/architecture.
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable
 
 from common.clients.controller import ControllerClient
 from common.log_follow import LogFollower
+from common.people import CrowdModel
 from common.records import SpatialModel, TaskEvent
 from common.shell import Inbox, Shell
 from services.spatial_model.core import SpatialModelCore
@@ -21,6 +23,8 @@ CATCH_UP_WAIT = 10.0
 IDLE_CHECK = 5.0
 #: Reached targets heard but not yet found in the controller's log, kept at most.
 HEARD_KEPT = 64
+#: The crowd model is published at most this often (wall-clock s): for the live view.
+CROWD_EVERY = 1.0
 
 
 class LearnerWorker:
@@ -33,11 +37,14 @@ class LearnerWorker:
         core: SpatialModelCore,
         controller: ControllerClient,
         publish: Callable[[SpatialModel], None],
+        publish_crowd: Callable[[CrowdModel], None] | None = None,
     ) -> None:
         self.shell = shell
         self.core = core
         self.controller = controller
         self.publish = publish
+        self.publish_crowd = publish_crowd
+        self._crowd_sent = (0, -CROWD_EVERY)  # revision, when
         self.current = controller.current_run()
         self.follower = LogFollower(
             core.ledger, controller.fetch, self.current, name="spatial_model"
@@ -50,6 +57,7 @@ class LearnerWorker:
             self.catch_up()
         while not self.shell.stop.is_set():
             item = inbox.get(IDLE_CHECK)
+            self.send_crowd(force=item is None)
             if item is None:  # quiet for a while: a reached target may have gone unheard
                 self.settle()
                 continue
@@ -65,6 +73,19 @@ class LearnerWorker:
                 if event.kind == "reached":
                     self.heard[f"{event.run}:{event.task}"] = event
                 self.settle()
+
+    def send_crowd(self, force: bool = False) -> None:
+        """The crowd model, when it changed, at most every CROWD_EVERY s (or now: `force`)."""
+        if self.publish_crowd is None:
+            return
+        model = self.core.crowd.model
+        revision, when = self._crowd_sent
+        now = time.monotonic()
+        if model is None or model.revision == revision:
+            return
+        if force or now - when >= CROWD_EVERY:
+            self._crowd_sent = (model.revision, now)
+            self.publish_crowd(model)
 
     def fill_gaps(self) -> None:
         """The gaps and conflicts the live decisions showed, settled by the log now."""

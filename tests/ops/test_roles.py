@@ -45,6 +45,8 @@ def test_the_shipped_table_grants_each_role_what_it_needs_and_no_more() -> None:
         "sim/world",
         "sim/state",
         "sim/scan",
+        "sim/people",
+        "sim/people_truth",
         "sim/info",
     )
     for role in roles.values():

@@ -160,4 +160,3 @@ def test_whom_a_rule_yielded_to_must_be_someone_it_perceived() -> None:
     with pytest.raises(RecordError) as e:
         explain(msgspec.structs.replace(base, yielded_to=[]), PAPER)
     assert e.value.code == "no_one_yielded_to"
-

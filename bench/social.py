@@ -1,0 +1,396 @@
+"""Benchmark: the `social` profile against `plan` among people, in one process (no Zenoh), on
+the two shared Menge crowd scenarios (openOfficeFlow, 90 people; openOffice-random with 30
+and with 60) and on generated floors with walkers: the same targets, the same seed, the same
+crowd. Per run and per leg, under "social", the measures HuNavSim and SocNavBench use
+(services/sim/people/social_runs.py), with targets reached; and whether CUSUM notices a
+crowd that moved, and after how many observations.
+
+Goals (issue 25), social against plan: >= 95% of targets reached, 0 robot-on-person
+collisions and 0 wall contacts, at least 30% less time with someone in personal space, path
+at most 10% longer (summed over the legs both reached).
+
+Writes JSON, report.md and a plot per scenario of the paths over a heat map of where people
+walked. The shared scenarios are read from ../shared (or $WHYNAV_SHARED) and imported into
+a temporary folder; a missing one is skipped, named.
+Run: `.venv/bin/python -m bench.social [--targets N] [--seeds 1 2] [--out bench/results/social]`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bench.results import write_results
+from common.records import Pose
+from services.controller.offline import SocialRun, navigate_among_people
+from services.sim.body import Body
+from services.sim.generate import generate_office
+from services.sim.laser import Laser, LaserSpec
+from services.sim.menge import import_menge
+from services.sim.menge_folder import read_menge_folder
+from services.sim.people.menge_import import import_people, read_people_folder
+from services.sim.people.session import PeopleOnFloor
+from services.sim.people.social_runs import SOCIAL_NAMES, heat, legs_social, social
+from services.sim.people.spec import (
+    Choice,
+    GoalSelector,
+    GoalSet,
+    PeopleSpec,
+    Person,
+    PointGoal,
+    State,
+    Timer,
+    Transition,
+)
+from services.sim.people.walkers import walkers
+from services.sim.plot import plot_paths_over_heat
+from services.sim.world import World, check_world
+from services.spatial_model.crowd import CrowdKeeper
+
+SHARED = Path(
+    os.environ.get("WHYNAV_SHARED", Path(__file__).resolve().parents[1].parent / "shared")
+)
+PROFILES = ("plan", "social")
+HEAT_CELL = 0.5
+GOALS = {
+    "reached_pct_min": 95.0,
+    "collisions_robot_on_person": 0,
+    "collisions_wall": 0,
+    "personal_space_reduction_pct_min": 30.0,
+    "path_longer_pct_max": 10.0,
+}
+
+Scenario = tuple[str, World, PeopleSpec | None, list[tuple[float, float]]]
+
+
+def menge(folder: Path, scene: str | None, name: str) -> tuple[World, PeopleSpec] | None:
+    if not folder.is_dir():
+        print(f"skipping {name}: needs {folder} (the team's shared folder)", file=sys.stderr)
+        return None
+    sources = read_menge_folder(folder, scene)
+    world = import_menge(sources, name, f"bench.social: {folder}", []).world
+    people = import_people(read_people_folder(folder, scene), world).spec
+    return world, people
+
+
+def scenarios(targets: int, only: list[str] | None) -> list[Scenario]:
+    out: list[Scenario] = []
+    shared = SHARED / "menge"
+    found = [
+        ("openOfficeFlow", shared / "openOfficeFlow", None),
+        ("openOffice-random-30", shared / "openOffice-random", "openOffice30S.xml"),
+        ("openOffice-random-60", shared / "openOffice-random", "openOffice90S.xml"),
+    ]
+    for name, folder, scene in found:
+        if only and name not in only:
+            continue
+        got = menge(folder, scene, name)
+        if got is not None:
+            world, people = got
+            out.append((name, world, people, world.targets("all")[:targets]))
+    for seed, (w, h), n in ((3, (40.0, 30.0), 30), (5, (60.0, 40.0), 60)):
+        name = f"generated-{seed}-{w:g}x{h:g}-{n}"
+        if only and name not in only:
+            continue
+        world = generate_office(seed, w, h)
+        out.append((name, world, walkers(world, n, seed=seed), world.targets("default")[:targets]))
+    return out
+
+
+def measure(run: SocialRun, world: World) -> dict[str, Any]:
+    per_leg = legs_social(run.samples, run.legs, world.walls)
+    legs = [
+        {
+            "task": leg.task,
+            "target": list(leg.target),
+            "outcome": leg.outcome,
+            "social": m,
+        }
+        for leg, m in zip(run.legs, per_leg, strict=True)
+    ]
+    return {
+        "reached": run.reached,
+        "total": run.total,
+        "reached_pct": 100.0 * run.reached / max(1, run.total),
+        "decisions": run.decisions,
+        "tiers": dict(run.tiers),
+        "wall_s": run.wall_s,
+        "simulated_s": run.samples[-1].time if run.samples else 0.0,
+        "social": social(run.samples, world.walls),
+        "legs": legs,
+    }
+
+
+def compare(plan: dict[str, Any], soc: dict[str, Any]) -> dict[str, Any]:
+    """social against plan: the goals' figures."""
+    both = [
+        (a["social"], b["social"])
+        for a, b in zip(plan["legs"], soc["legs"], strict=False)
+        if a["outcome"] == b["outcome"] == "reached" and a["social"] and b["social"]
+    ]
+    plan_len = sum(a["path_length_m"] for a, _ in both)
+    soc_len = sum(b["path_length_m"] for _, b in both)
+    p, s = plan["social"] or {}, soc["social"] or {}
+    pp, sp = p.get("personal_space_time_pct"), s.get("personal_space_time_pct")
+    pi, si = p.get("intimate_space_time_pct"), s.get("intimate_space_time_pct")
+    close_p = (pp or 0.0) + (pi or 0.0)
+    close_s = (sp or 0.0) + (si or 0.0)
+    return {
+        "legs_both_reached": len(both),
+        "path_longer_pct": 100.0 * (soc_len / plan_len - 1.0) if plan_len > 0 else None,
+        "personal_space_reduction_pct": 100.0 * (1.0 - sp / pp) if pp else None,
+        "intimate_or_personal_reduction_pct": (
+            100.0 * (1.0 - close_s / close_p) if close_p else None
+        ),
+        "time_longer_pct": (
+            100.0 * (soc["simulated_s"] / plan["simulated_s"] - 1.0)
+            if plan["simulated_s"]
+            else None
+        ),
+    }
+
+
+def goals_met(soc: dict[str, Any], vs: dict[str, Any]) -> dict[str, bool | None]:
+    s = soc["social"] or {}
+    reduction, longer = vs["personal_space_reduction_pct"], vs["path_longer_pct"]
+    return {
+        "reached": soc["reached_pct"] >= GOALS["reached_pct_min"],
+        "no_robot_on_person": s.get("collisions_robot_on_person", 0) == 0,
+        "no_wall_contact": s.get("collisions_wall", 0) == 0,
+        "personal_space": None if reduction is None else reduction >= 30.0,
+        "path_length": None if longer is None else longer <= 10.0,
+    }
+
+
+def cusum_moved_crowd(seed: int = 1) -> dict[str, Any]:
+    """Twelve people stand in the east end of a 30 x 10 m hall for 40 s, then walk to the
+    west end and stand there; the robot stands in the middle looking west, its CUSUM crowd
+    model learning from its detector once a second. How many observations after the people
+    arrived before the model notices the change in the west cells (a change counted there,
+    and a density of at least half what stands there), against plain counts."""
+    walls = [(0, 0, 30, 0), (30, 0, 30, 10), (30, 10, 0, 10), (0, 10, 0, 0)]
+    world = check_world(
+        World(
+            "hall",
+            "bench.social",
+            (0.0, 0.0, 30.0, 10.0),
+            np.asarray(walls, dtype=np.float64),
+            Pose(15.0, 5.0, math.pi),
+            {},
+        ).to_file()
+    )
+    east = [(x, y) for x in (25.0, 26.5, 28.0) for y in (2.5, 4.0, 6.0, 7.5)]
+    west = [(x, y) for x in (2.0, 3.5, 5.0) for y in (2.5, 4.0, 6.0, 7.5)]
+    goal_sets = [GoalSet(id=k, goals=[PointGoal(id=0, x=x, y=y)]) for k, (x, y) in enumerate(west)]
+    states = [State(name="wait", selector=GoalSelector(kind="identity"), walk="stand")]
+    transitions = []
+    for k in range(len(west)):
+        states.append(
+            State(name=f"go{k}", selector=GoalSelector(kind="explicit", goal_set=k, goal=0))
+        )
+    people = []
+    for k, (x, y) in enumerate(east):
+        people.append(
+            Person(x=x, y=y, radius=0.25, pref_speed=1.2, max_speed=1.8, state=f"wait{k}")
+        )
+        states.append(State(name=f"wait{k}", selector=GoalSelector(kind="identity"), walk="stand"))
+        transitions.append(
+            Transition(
+                source=f"wait{k}",
+                condition=Timer(min=40.0, max=40.0, per_agent=False),
+                to=[Choice(state=f"go{k}")],
+            )
+        )
+    spec = PeopleSpec(people=people, goal_sets=goal_sets, states=states, transitions=transitions)
+    body = Body(world.walls, 0.2794)
+    body.place(world.start)
+    floor = PeopleOnFloor(world, spec, body, seed=seed)
+    laser, geometry = Laser(world.walls), LaserSpec().geometry
+    keepers = {"cusum": CrowdKeeper("cusum", seed), "counts": CrowdKeeper("counts", seed)}
+    found: dict[str, int | None] = dict.fromkeys(keepers)
+    arrived: float | None = None
+    observations_after = 0
+    last_obs = None
+    for _ in range(int(140 / body.time_step)):
+        floor.pause(body, body.time_step)
+        pose = body.pose
+        ranges, seen = floor.see(pose, laser.scan(pose.x, pose.y, pose.theta), geometry)
+        here = floor.crowd.positions
+        if arrived is None and np.all(here[:, 0] < 6.0) and np.all(floor.crowd.speeds < 0.05):
+            arrived = seen.time
+        for name, keeper in keepers.items():
+            model = keeper.observe(seen, pose, ranges, geometry)
+            if model is None or arrived is None or found[name] is not None:
+                continue
+            cells = {model.cell_index(x, y) for x, y in west}
+            cells.discard(None)
+            density = sum(model.density[c] for c in cells if c is not None)
+            changed = any(model.changes[c] > 0 for c in cells if c is not None)
+            if (changed or name == "counts") and density >= 0.5 * len(west):
+                found[name] = observations_after
+        if arrived is not None:
+            model = keepers["cusum"].model
+            if model is not None and model.observations != last_obs:
+                last_obs = model.observations
+                observations_after += 1
+    return {
+        "people": len(people),
+        "arrived_s": arrived,
+        "observations_to_notice": found,
+        "observed_after_arrival": observations_after,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--targets", type=int, default=12, help="targets per scenario")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1])
+    parser.add_argument("--only", nargs="*", help="scenario names to run")
+    parser.add_argument("--out", default="bench/results/social")
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {
+        "benchmark": "social",
+        "python": platform.python_version(),
+        "cpus": os.cpu_count(),
+        "goals": GOALS,
+        "scenarios": {},
+    }
+    with tempfile.TemporaryDirectory():
+        chosen = scenarios(args.targets, args.only)
+    for name, world, people, targets in chosen:
+        count = len(people.people) if people else 0
+        print(f"{name}: {count} people, {len(targets)} targets", flush=True)
+        entry: dict[str, Any] = {"people": count, "targets": len(targets), "runs": {}}
+        for seed in args.seeds:
+            runs: dict[str, Any] = {}
+            paths: dict[str, list[list[tuple[float, float]]]] = {}
+            grid = None
+            for profile in PROFILES:
+                began = time.perf_counter()
+                run = navigate_among_people(world, people, targets, profile, seed)
+                m = measure(run, world)
+                runs[profile] = m
+                paths[profile] = run.paths
+                if grid is None:
+                    grid = heat(run.samples, world.bounds, HEAT_CELL)
+                s = m["social"] or {}
+                personal = s.get("personal_space_time_pct") or 0.0
+                intimate = s.get("intimate_space_time_pct") or 0.0
+                print(
+                    f"  seed {seed} {profile:6s}: {m['reached']}/{m['total']} reached, "
+                    f"robot-on-person {s.get('collisions_robot_on_person')}, "
+                    f"person-on-robot {s.get('collisions_person_on_robot')}, walls "
+                    f"{s.get('collisions_wall')}, personal {personal:.1f}%, intimate "
+                    f"{intimate:.1f}%, path {s.get('path_length_m', 0):.0f} m, "
+                    f"{m['simulated_s']:.0f} s simulated ({time.perf_counter() - began:.0f} s)",
+                    flush=True,
+                )
+            vs = compare(runs["plan"], runs["social"])
+            met = goals_met(runs["social"], vs)
+            print(f"  social vs plan: {vs}; goals {met}", flush=True)
+            entry["runs"][str(seed)] = {**runs, "social_vs_plan": vs, "goals_met": met}
+            if grid is not None:
+                plot_paths_over_heat(
+                    world,
+                    grid,
+                    HEAT_CELL,
+                    paths,
+                    out / f"{name}-seed{seed}.png",
+                    f"{name} (seed {seed}): plan (blue) and social (green) over where people "
+                    "walked",
+                )
+        results["scenarios"][name] = entry
+    print("CUSUM and a crowd that moved ...", flush=True)
+    results["cusum_moved_crowd"] = cusum_moved_crowd()
+    print(f"  {results['cusum_moved_crowd']}", flush=True)
+    write_results(out / "social.json", results)
+    (out / "report.md").write_text(report_md(results))
+    print(f"wrote {out / 'report.md'}")
+    return 0
+
+
+def _f(value: Any, fmt: str = ".1f") -> str:
+    return "-" if value is None else format(value, fmt)
+
+
+def report_md(results: dict[str, Any]) -> str:
+    lines = [
+        "# social against plan among people (bench/social.py)",
+        "",
+        "Same targets, seed and crowd for both profiles; in-process (no Zenoh). Measures as "
+        "HuNavSim and SocNavBench define them (docs/people.md).",
+        "",
+        "| scenario | seed | profile | reached | robot-on-person | person-on-robot | walls | "
+        "min dist (m) | intimate % | personal % | social % | not moving % | path (m) | "
+        "irregularity (rad/m) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    words: list[str] = []
+    for name, entry in results["scenarios"].items():
+        for seed, runs in entry["runs"].items():
+            for profile in PROFILES:
+                m = runs[profile]
+                s = m["social"] or dict.fromkeys(SOCIAL_NAMES)
+                lines.append(
+                    f"| {name} | {seed} | {profile} | {m['reached']}/{m['total']} | "
+                    f"{s['collisions_robot_on_person']} | {s['collisions_person_on_robot']} | "
+                    f"{s['collisions_wall']} | {_f(s['min_distance_to_person_m'], '.2f')} | "
+                    f"{_f(s['intimate_space_time_pct'])} | {_f(s['personal_space_time_pct'])} | "
+                    f"{_f(s['social_space_time_pct'])} | {_f(s['time_not_moving_pct'])} | "
+                    f"{_f(s['path_length_m'], '.0f')} | "
+                    f"{_f(s['path_irregularity_rad_per_m'], '.2f')} |"
+                )
+            vs, met = runs["social_vs_plan"], runs["goals_met"]
+            soc = runs["social"]["social"] or {}
+            words.append(
+                f"- **{name}** ({entry['people']} people, seed {seed}): social reached "
+                f"{runs['social']['reached']} of {runs['social']['total']} targets (plan "
+                f"{runs['plan']['reached']}), touched a person "
+                f"{soc.get('collisions_robot_on_person')} times by its own motion (people walked "
+                f"into it "
+                f"{soc.get('collisions_person_on_robot')} times) and a wall "
+                f"{soc.get('collisions_wall')} times; it had someone in its personal space "
+                f"{_f(vs['personal_space_reduction_pct'])}% less of the time than plan, on "
+                f"paths {_f(vs['path_longer_pct'])}% longer over the {vs['legs_both_reached']} "
+                f"legs both reached, taking {_f(vs['time_longer_pct'])}% longer. Goals: "
+                + ", ".join(
+                    f"{k} {'met' if v else 'missed' if v is False else 'n/a'}"
+                    for k, v in met.items()
+                )
+                + "."
+            )
+    c = results.get("cusum_moved_crowd", {})
+    lines += ["", "## In words", "", *words, ""]
+    if c:
+        seen = c["observations_to_notice"]
+        lines += [
+            "## A crowd that moved",
+            "",
+            f"{c['people']} people stood at one end of a hall and then walked to the other; "
+            f"the robot, standing in between, learned once a second from its detector. After "
+            f"they arrived, the CUSUM model noticed the change in the cells they now stand in "
+            f"after {seen.get('cusum')} observations; plain counts reached the same density "
+            f"estimate after {seen.get('counts')} (None: not within "
+            f"{c['observed_after_arrival']} observations).",
+            "",
+        ]
+    lines += [
+        "Plots: `<scenario>-seed<N>.png`: the paths over a heat map of where people walked.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
