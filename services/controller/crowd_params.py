@@ -32,6 +32,8 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     crossing: float
     head_on: float
     walking: float
+    growth: float
+    wait_margin: float
 
 
 class PeopleControl(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

@@ -87,7 +87,6 @@ def people_vetoes(
     if people is None or not people.people:
         return {}
     xy, v = _people(people)
-    safe = robot_radius + p.person_radius + p.margin
     now = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
     vetoes: dict[str, str] = {}
     for name in candidates:
@@ -100,6 +99,8 @@ def people_vetoes(
             turn = table.magnitude(name) * (1 if action.kind == "left" else -1)
             heading, start, distance = theta + turn, abs(turn) / p.turn_rate, table.forward[0]
         gap = move_clearance(x, y, heading, distance, start, xy, v, p)
+        # The longer the motion, the less its prediction of people holds: the margin grows.
+        safe = robot_radius + p.person_radius + p.margin + p.growth * (start + distance / p.speed)
         if np.any((gap < safe) & (gap < now - 1e-6)):
             vetoes[name] = AVOID_PEOPLE
     return vetoes
@@ -147,7 +148,12 @@ def yielding(
         return Yielding("right:1", "keep_right", tuple(int(i) for i in ids[head_on]))
     crossing = conflict & (angle >= p.crossing)
     if crossing.any():
-        return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
+        # Waiting helps only if, the robot standing, they keep clear of it as they pass:
+        # someone who would walk up to a standing robot is no crossing to wait for.
+        standing = closest(np.array([x, y]) - xy, -v, p.horizon)
+        clear = robot_radius + p.person_radius + p.wait_margin
+        if np.all(standing[crossing] >= clear):
+            return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
     return None
 
 
