@@ -42,6 +42,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     gen.add_argument("--name", help="world name (default office-SEED-WxH)")
     gen.add_argument("--targets", type=int, default=20, help="length of the default tour")
     gen.add_argument(
+        "--style",
+        choices=["varied", "plain"],
+        default="varied",
+        help="varied: narrow doors, rooms off rooms, open areas, jogging corridors; "
+        "plain: a regular office",
+    )
+    gen.add_argument(
         "--people",
         type=int,
         default=0,
@@ -118,7 +125,9 @@ def generate(args: argparse.Namespace) -> int:
         print(f"whynav world generate: --people {args.people}: a count >= 0", file=sys.stderr)
         return USAGE
     try:
-        world = generate_office(args.seed, width, height, name=args.name, tour=args.targets)
+        world = generate_office(
+            args.seed, width, height, name=args.name, tour=args.targets, style=args.style
+        )
         people = walkers(world, args.people, seed=args.seed) if args.people else None
     except (ValueError, PeopleError) as e:
         print(f"whynav world generate: {e}", file=sys.stderr)

@@ -22,6 +22,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -88,14 +89,20 @@ def search(request: Problem, name: str, start: int, goal: int) -> IntArray | Non
 
 def propose(request: Problem, name: str) -> Route | None:
     """The planner's own route from start to goal, or None (abstains, or no way)."""
+    cells = proposed_cells(request, name)
+    return None if cells is None else route_of(request, cells)
+
+
+def proposed_cells(request: Problem, name: str) -> IntArray | None:
+    """The cells of the planner's own way from start to goal, or None (abstains, no way)."""
     if name not in request.fields:
         return None
     if name == "skeleton":
-        cells = _skeleton_cells(request)
-    else:
-        cells = search(request, name, request.start_cell, request.goal_cell)
-    if cells is None:
-        return None
+        return _skeleton_cells(request)
+    return search(request, name, request.start_cell, request.goal_cell)
+
+
+def route_of(request: Problem, cells: IntArray) -> Route:
     return build_route(
         request.grid, cells, request.start, request.goal, request.lethal, request.params.route
     )
@@ -127,19 +134,39 @@ def known_share(request: Problem, name: str, route: Route) -> float | None:
     }.get(name, float(field_.max()))
     g = request.grid
     pts = route.points
-    legs = np.hypot(*np.diff(pts, axis=0).T)
-    total = float(legs.sum())
-    if total <= 0:
-        return 0.0
+    return float(_share_below(field_, *g.frame, pts[:, 0].copy(), pts[:, 1].copy(), off - 1e-6))
+
+
+@numba.njit(cache=True, nogil=True)
+def _share_below(
+    values: CostArray,
+    nx: int,
+    ny: int,
+    x0: float,
+    y0: float,
+    cell: float,
+    xs: FloatArray,
+    ys: FloatArray,
+    below: float,
+) -> float:
+    """The share of a polyline's length (sampled every half cell per leg) on cells whose
+    value is below `below`."""
+    total = 0.0
     on = 0.0
-    for (ax, ay), (bx, by), length in zip(pts[:-1], pts[1:], legs, strict=True):
-        n = max(1, math.ceil(length / (g.cell / 2)))
-        t = (np.arange(n) + 0.5) / n
-        xs, ys = ax + t * (bx - ax), ay + t * (by - ay)
-        i = np.clip(((xs - g.x0) / g.cell).astype(np.int64), 0, g.nx - 1)
-        j = np.clip(((ys - g.y0) / g.cell).astype(np.int64), 0, g.ny - 1)
-        on += float(length) * float(np.mean(field_[j * g.nx + i] < off - 1e-6))
-    return on / total
+    for s in range(xs.shape[0] - 1):
+        ax, ay, bx, by = xs[s], ys[s], xs[s + 1], ys[s + 1]
+        length = math.hypot(bx - ax, by - ay)
+        total += length
+        n = max(1, math.ceil(length / (cell / 2)))
+        count = 0
+        for k in range(n):
+            t = (k + 0.5) / n
+            i = min(max(int((ax + t * (bx - ax) - x0) / cell), 0), nx - 1)
+            j = min(max(int((ay + t * (by - ay) - y0) / cell), 0), ny - 1)
+            if values[j * nx + i] < below:
+                count += 1
+        on += length * count / n
+    return on / total if total > 0 else 0.0
 
 
 def _clear(request: Problem, a: tuple[float, float], b: tuple[float, float]) -> bool:
@@ -257,16 +284,25 @@ def gather(request: Problem, proposers: tuple[str, ...] | None = None) -> list[C
     are kept but excluded from the vote."""
     candidates: list[Candidate] = []
     seen: dict[tuple[tuple[int, int], ...], Candidate] = {}
+    #: The same cells make the same route: it is built once.
+    built: dict[bytes, Candidate] = {}
     for name in proposers or request.params.vote.planners:
-        route = propose(request, name)
-        if route is None:
+        cells = proposed_cells(request, name)
+        if cells is None:
             continue
+        same = built.get(cells.tobytes())
+        if same is not None:
+            same.planners.append(name)
+            continue
+        route = route_of(request, cells)
         key = route.key(request.grid.cell)
         if key in seen:
             seen[key].planners.append(name)
+            built[cells.tobytes()] = seen[key]
             continue
         candidate = Candidate([name], route)
         seen[key] = candidate
+        built[cells.tobytes()] = candidate
         candidates.append(candidate)
     voters = [n for n in request.params.vote.planners if n in request.fields]
     for c in candidates:
