@@ -36,9 +36,19 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     wait_margin: float
 
 
+class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    #: The multiplier is 1 + weight x the estimate (people per exposure; per visit for risk).
+    density_weight: float
+    risk_weight: float
+    flow_weight: float
+    #: The neighbourhood a node's cost is the largest estimate of (m).
+    neighbourhood: float
+
+
 class PeopleControl(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     advisors: AdvisorParams
     safety: SafetyParams
+    planners: CrowdPlannerParams
 
 
 @cache

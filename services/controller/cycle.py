@@ -208,6 +208,8 @@ class DecisionCycle:
         yields = self._yielding(scan, seen)
         guidance = None
         if self.tier_two is not None:
+            if self.people_rules is not None:  # the crowd planners plan over what was learned
+                self.tier_two.planner.crowd = crowd
             mandated = mandate is not None or yields is not None
             grid_scan = self._grid_scan(scan, seen)
             guidance = self.tier_two.guide(

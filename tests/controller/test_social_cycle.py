@@ -33,7 +33,11 @@ def seen(*people: tuple[float, float, float, float], time: float = 0.0) -> Peopl
 
 
 def test_social_is_plan_plus_the_crowd_and_the_rules_for_people() -> None:
-    assert SOCIAL.tier2 == PLAN.tier2
+    assert SOCIAL.tier2 is not None and PLAN.tier2 is not None
+    planners = SOCIAL.tier2.vote.planners
+    assert planners == (*PLAN.tier2.vote.planners, "density", "risk", "flow")
+    same_vote = msgspec.structs.replace(SOCIAL.tier2.vote, planners=PLAN.tier2.vote.planners)
+    assert msgspec.structs.replace(SOCIAL.tier2, vote=same_vote) == PLAN.tier2
     assert SOCIAL.commonsense == PLAN.commonsense and SOCIAL.spatial == PLAN.spatial
     assert len(SOCIAL.crowd) == 11 and PLAN.crowd == () and PLAN.people is None
     assert SOCIAL.people is not None and SOCIAL.people.avoid and SOCIAL.people.give_way

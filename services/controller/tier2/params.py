@@ -13,6 +13,9 @@ import msgspec
 from common.validation import dotted
 
 PLANNERS = ("distance", "regions", "trails", "conveyors", "skeleton")
+#: The crowd planners (tier2/crowd_planners.py, the `social` profile): only a profile that
+#: looks at people lists them.
+CROWD_PLANNERS = ("density", "risk", "flow")
 
 
 class Tier2Error(ValueError):
@@ -111,9 +114,10 @@ class VoteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     def __post_init__(self) -> None:
         if not self.planners or self.planners[0] != "distance":
             raise ValueError("planners must start with 'distance' (the shortest plan)")
-        unknown = [p for p in self.planners if p not in PLANNERS]
+        known = PLANNERS + CROWD_PLANNERS
+        unknown = [p for p in self.planners if p not in known]
         if unknown:
-            raise ValueError(f"unknown planners {unknown}; known: {', '.join(PLANNERS)}")
+            raise ValueError(f"unknown planners {unknown}; known: {', '.join(known)}")
         if len(set(self.planners)) != len(self.planners):
             raise ValueError("planners are listed twice")
         reasons = ("new_target", "blocked", "no_progress", "budget")

@@ -11,7 +11,9 @@ from dataclasses import dataclass
 import msgspec
 import numpy as np
 
+from common.people import CrowdModel
 from common.records import Plan, PlanCandidate, Waypoint
+from services.controller.tier2 import crowd_planners
 from services.controller.tier2.grid import GridMap
 from services.controller.tier2.maps import ModelMaps, add_discs, base_cost, model_maps, open_around
 from services.controller.tier2.params import Tier2Params
@@ -58,6 +60,8 @@ class Planner:
         self.searcher = Searcher()
         self.plans = 0
         self._maps: ModelMaps | None = None
+        #: The crowd model the crowd planners plan over (set by the cycle; None: they abstain).
+        self.crowd: CrowdModel | None = None
 
     def plan(
         self,
@@ -93,6 +97,7 @@ class Planner:
             points = np.array(strikes, dtype=np.float64)
             add_discs(base, grid, points, replan.strike_radius, replan.strike_cost)
         fields = objective_fields(self._model_maps(grid, index), self.params.vote.planners)
+        fields |= crowd_planners.fields(self.crowd, grid, self.params.vote.planners, here, goal)
         request = Problem(grid, here, goal, base, fields, lethal, self.params, self.searcher, index)
         full = reason in self.params.vote.full_vote_on
         candidates = gather(request, None if full else ("distance",))

@@ -68,10 +68,11 @@ class Problem:
 
 
 def objective_fields(maps: ModelMaps, planners: tuple[str, ...]) -> dict[str, CostArray | None]:
-    """Each voting planner's multiplier; planners whose maps are empty are left out."""
+    """Each voting planner's multiplier; planners whose maps are empty are left out (and the
+    crowd planners, whose fields tier2/crowd_planners.py makes)."""
     out: dict[str, CostArray | None] = {"distance": None}
     for name in planners[1:]:
-        multiplier = getattr(maps, name)
+        multiplier = getattr(maps, name, None)
         if multiplier is not None:
             out[name] = multiplier
     return out
