@@ -10,6 +10,7 @@ from typing import TypeVar
 import msgspec
 
 from common.clients.controller import ControllerClient
+from common.people import CrowdModel
 from common.records import ExplainRequest, OccupancyGrid, Pose, SensorState, TaskEvent
 from common.shell import Shell, timed_out
 from common.validation import RecordError, error_from_reply
@@ -51,6 +52,7 @@ class ZenohAsks:
             occupancy=self.occupancy,
             history=self.history,
             latest_state=self.latest_state,
+            crowd=self.crowd,
         )
 
     def _one(self, selector: str, kind: type[T], timeout: float) -> T | None:
@@ -99,6 +101,9 @@ class ZenohAsks:
 
     def model(self) -> ModelView | None:
         return self._one(self.keys.spatial_model, ModelView, 5.0)
+
+    def crowd(self) -> CrowdModel | None:
+        return self._one(self.keys.crowd_model, CrowdModel, 5.0)
 
     def tasks(self) -> list[TaskEvent]:
         return self.controller.tasks()

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import msgspec
 
 from common.log_follow import CurrentRun
+from common.people import CrowdModel, PeopleTruth
 from common.records import Explanation, SensorState, TaskEvent
 from services.dashboard.live import LiveView
 from services.dashboard.views import DecisionView, ModelView
@@ -20,7 +21,7 @@ from services.dashboard.views import DecisionView, ModelView
 log = logging.getLogger("whynav.dashboard")
 
 #: The kinds of sample, as the service subscribes to them.
-KINDS = ("state", "decision", "explanation", "task", "model")
+KINDS = ("state", "decision", "explanation", "task", "model", "people", "crowd")
 #: Records of a run not known yet kept until the controller says which run is its own.
 PENDING_KEPT = 512
 
@@ -55,6 +56,8 @@ class Intake:
             "explanation": Explanation,
             "task": TaskEvent,
             "model": ModelView,
+            "people": PeopleTruth,
+            "crowd": CrowdModel,
         }
         self._decoders = {kind: msgspec.msgpack.Decoder(t) for kind, t in types.items()}
 
@@ -82,6 +85,10 @@ class Intake:
             live.on_state(value)
         elif isinstance(value, ModelView):
             live.on_model(value)
+        elif isinstance(value, PeopleTruth):
+            live.on_people(value)
+        elif isinstance(value, CrowdModel):
+            live.on_crowd(value)
         elif isinstance(value, OfARun):
             current = self.current.known(value.run) if value.run else True
             if current is None:

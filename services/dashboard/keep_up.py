@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any, Final, TypeVar
 
 from common.log_follow import CurrentRun
+from common.people import CrowdModel
 from common.records import ExplainRequest, OccupancyGrid, RunInfo, SensorState, TaskEvent
 from common.shell import Stopped
 from common.validation import RecordError
@@ -55,6 +56,8 @@ class Sources:
     #: The robot's pose and scan at its latest decision (for a page opened while nobody
     #: was listening to the pose).
     latest_state: Callable[[], SensorState | None] = lambda: None
+    #: The crowd model the learner keeps (None: none learned, or no learner).
+    crowd: Callable[[], CrowdModel | None] = lambda: None
 
 
 class KeepUp:
@@ -187,6 +190,9 @@ class KeepUp:
         model = await self._call(self.sources.model)
         if model is not None:
             self.live.on_model(model)
+        crowd = await self._call(self.sources.crowd)
+        if crowd is not None:
+            self.live.on_crowd(crowd)
         if info.decisions:
             first = max(1, info.decisions - HISTORY + 1)
             poses = await self._call(self.sources.history, first, info.decisions)

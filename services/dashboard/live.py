@@ -17,14 +17,17 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
+from common.people import CrowdModel, PeopleTruth
 from common.records import Explanation, OccupancyGrid, RunInfo, SensorState, TaskEvent
 from services.dashboard.feed import Feed
 from services.dashboard.views import (
     DecisionView,
     ModelView,
+    crowd_view,
     feed_item,
     model_view,
     occupancy_view,
+    people_view,
     plan_view,
     run_view,
     state_view,
@@ -54,6 +57,8 @@ class Outbox:
 
     limits: Limits
     state: dict[str, Any] | None = None
+    #: Everyone on the floor now (a floor with people), the newest replacing the one before.
+    people: dict[str, Any] | None = None
     feed: Feed = field(init=False)
     path: list[list[float]] = field(default_factory=list)
     tasks: list[dict[str, Any]] = field(default_factory=list)
@@ -62,6 +67,7 @@ class Outbox:
     model_changed: bool = False
     occupancy_changed: bool = False
     world_changed: bool = False
+    crowd_changed: bool = False
     #: The page needs everything again (it fell behind, or the run changed).
     needs_snapshot: bool = True
     #: Decisions that went by while this page could not keep up.
@@ -99,6 +105,8 @@ class Outbox:
 
     def clear(self) -> None:
         self.state = None
+        self.people = None
+        self.crowd_changed = False
         self.feed.clear()
         self.path.clear()
         self.tasks.clear()
@@ -132,6 +140,9 @@ class LiveView:
         self._plan_key: tuple[int, int] | None = None
         self.model: dict[str, Any] | None = None
         self.occupancy: dict[str, Any] | None = None
+        #: Everyone on the floor (the simulator's truth) and the crowd model learned.
+        self.people: dict[str, Any] | None = None
+        self.crowd: dict[str, Any] | None = None
         self.decisions = 0
         #: The simulated time of the newest decision's state (a state older than it is stale).
         self.decided_at: float | None = None
@@ -162,6 +173,8 @@ class LiveView:
             "plan": self.plan,
             "model": self.model,
             "occupancy": self.occupancy,
+            "people": self.people,
+            "crowd": self.crowd,
             "feed": list(self.feed),
             "decisions": self.decisions,
         }
@@ -183,9 +196,13 @@ class LiveView:
             messages.append({"type": "model", "model": self.model})
         if outbox.occupancy_changed:
             messages.append({"type": "occupancy", "occupancy": self.occupancy})
+        if outbox.crowd_changed:
+            messages.append({"type": "crowd", "crowd": self.crowd})
         frame: dict[str, Any] = {"type": "frame", "decisions": self.decisions}
         if outbox.state is not None:
             frame["state"] = outbox.state
+        if outbox.people is not None:
+            frame["people"] = outbox.people
         if outbox.feed:
             frame["feed"] = list(outbox.feed)
         if outbox.skipped:
@@ -272,6 +289,25 @@ class LiveView:
         for outbox in self.outboxes:
             outbox.state = view
             outbox.dirty = True
+
+    def on_people(self, truth: PeopleTruth) -> None:
+        """Everyone on the floor now: drawn with their walking direction."""
+        view = people_view(truth)
+        self.people = view
+        for outbox in self.outboxes:
+            outbox.people = view
+            outbox.dirty = True
+
+    def on_crowd(self, model: CrowdModel) -> None:
+        """The crowd model the learner keeps (an older revision than the one shown is not)."""
+        if self.crowd is not None and model.revision < self.crowd["revision"]:
+            return
+        view = crowd_view(model)
+        if view is None:
+            return
+        self.crowd = view
+        for outbox in self.outboxes:
+            outbox.crowd_changed = outbox.dirty = True
 
     def on_decision(self, record: DecisionView) -> None:
         """A decision's pose extends the path; its plan (tier 2) replaces the one shown."""

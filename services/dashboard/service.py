@@ -191,6 +191,9 @@ class Feeds:
         declare = shell.session.declare_subscriber
         self._subscribers = [
             declare(keys.spatial_update, self._latest("model")),
+            declare(keys.crowd_update, self._latest("crowd")),
+            # everyone on the floor, after every action: only the newest is kept
+            declare(keys.sim_people_truth, self._latest("people")),
             declare(keys.controller_decision, self._each("decision")),
             declare(keys.why_explanation, self._each("explanation")),
             declare(keys.controller_task, self._each("task")),

@@ -12,6 +12,7 @@ from typing import Any
 import msgspec
 
 from common.actions import ActionSet
+from common.people import FLOW_DIRECTIONS, CrowdModel, PeopleTruth
 from common.records import (
     Explanation,
     OccupancyGrid,
@@ -206,3 +207,47 @@ def action_words(table: ActionSet, ing: dict[str, str], base: dict[str, str]) ->
             "base": base.get(name, name),
         }
     return out
+
+
+def people_view(truth: PeopleTruth) -> dict[str, Any]:
+    """Everyone on the floor (the simulator's truth: the live view is no decision), each
+    [id, x, y, heading, speed, radius] to the centimetre."""
+    return {
+        "time": _r(truth.time),
+        "people": [
+            [p.id, _r(p.x), _r(p.y), _r(p.heading, 2), _r(p.speed), _r(p.radius)]
+            for p in truth.people
+        ],
+    }
+
+
+#: The crowd model's grids bigger than this (cells) are not sent to a page.
+MAX_CROWD_CELLS = 250_000
+
+
+def crowd_view(model: CrowdModel) -> dict[str, Any] | None:
+    """The crowd model's layers: density, risk, and per cell the flow's strongest direction
+    and its share (0 east, 1 north-east, ...), values to the hundredth; None if too large or
+    inconsistent."""
+    n = model.width * model.height
+    if n <= 0 or n > MAX_CROWD_CELLS or len(model.density) != n:
+        return None
+    flow: list[list[float]] = []
+    if len(model.flow) == n * FLOW_DIRECTIONS:
+        for k in range(n):
+            row = model.flow[k * FLOW_DIRECTIONS : (k + 1) * FLOW_DIRECTIONS]
+            best = max(range(FLOW_DIRECTIONS), key=row.__getitem__)
+            if row[best] > 0:
+                flow.append([k, best, _r(row[best])])
+    return {
+        "revision": model.revision,
+        "learner": model.learner,
+        "origin": [_r(model.origin_x), _r(model.origin_y)],
+        "cell": model.cell,
+        "width": model.width,
+        "height": model.height,
+        "density": [_r(v) for v in model.density],
+        "risk": [_r(v) for v in model.risk] if len(model.risk) == n else [],
+        "flow": flow,
+        "observations": model.observations,
+    }

@@ -1,16 +1,20 @@
 """Tier 1 among people: AvoidPeople's vetoes and GiveWay, on hand-made encounters.
 
 The robot stands at the origin facing +x with the paper's actions (moves of 0.2 to 3.2 m at
-1 m/s); it keeps 0.2794 + 0.3 + 0.3 = 0.88 m between its centre and a person's."""
+1 m/s); with the margin these encounters were worked out for (0.3 m, not growing, and waiting
+whatever a crossing person does: P) it keeps 0.2794 + 0.3 + 0.3 = 0.88 m between its centre
+and a person's. The shipped parameters (crowd.toml) are tested at the end."""
 
 from __future__ import annotations
 
 import math
 
+import msgspec
 import numpy as np
 
 from common.actions import action_set
 from common.people import PeopleSeen, PersonSeen
+from services.controller.crowd_params import people_control
 from services.controller.people_safety import (
     AVOID_PEOPLE,
     closest,
@@ -19,6 +23,7 @@ from services.controller.people_safety import (
 )
 
 TABLE = action_set("paper")
+P = msgspec.structs.replace(people_control().safety, margin=0.3, growth=0.0, wait_margin=0.0)
 MOVES = tuple(f"forward:{k}" for k in range(1, 6))
 TURNS = TABLE.turn_set
 
@@ -32,7 +37,7 @@ def seen(*people: tuple[float, float, float, float]) -> PeopleSeen:
 def vetoed(
     people: PeopleSeen, candidates: tuple[str, ...] = MOVES, theta: float = 0.0
 ) -> list[str]:
-    return sorted(people_vetoes(0.0, 0.0, theta, candidates, people, TABLE))
+    return sorted(people_vetoes(0.0, 0.0, theta, candidates, people, TABLE, P))
 
 
 def test_closest_approach_of_two_straight_walks() -> None:
@@ -46,7 +51,7 @@ def test_head_on_the_long_moves_are_vetoed_and_the_robot_steps_aside() -> None:
     # forward:1 (0.2 m, 0.2 s, then 1 s standing): they come to 4 - 1.2 - 0.2 = 2.6 m: fine.
     # forward:3 (0.8 m): they reach 4 - 1.8 - 0.8 = 1.4 m: fine; forward:4 and 5 close in.
     assert vetoed(people) == ["forward:4", "forward:5"]
-    assert give_way(0.0, 0.0, 0.0, people, TABLE) == "right:1"
+    assert give_way(0.0, 0.0, 0.0, people, TABLE, P) == "right:1"
     # Turning away is allowed; turning 0.25 rad keeps facing them: forward:1 after it is fine
     # (2.6+ m), so no turn is vetoed.
     assert vetoed(people, TURNS) == []
@@ -55,7 +60,7 @@ def test_head_on_the_long_moves_are_vetoed_and_the_robot_steps_aside() -> None:
 def test_crossing_ahead_the_robot_waits() -> None:
     # Someone 2 m ahead and 2 m to the right walking north across the robot's way.
     people = seen((2.0, -2.0, math.pi / 2, 1.0))
-    assert give_way(0.0, 0.0, 0.0, people, TABLE) == "pause"
+    assert give_way(0.0, 0.0, 0.0, people, TABLE, P) == "pause"
     # A 1.6 m move puts the robot where they will be in 2 s: vetoed; 0.2 m is not.
     bad = vetoed(people)
     assert "forward:4" in bad and "forward:1" not in bad
@@ -66,9 +71,9 @@ def test_overtaking_the_robot_follows_rather_than_gives_way() -> None:
     # Someone 1.5 m ahead walking the same way at 0.5 m/s: no giving way, but no move that
     # would catch up with them: 0.8 m leaves 1.9 - 0.8 = 1.1 m; 1.6 m leaves 2.3 - 1.6 = 0.7.
     people = seen((1.5, 0.0, 0.0, 0.5))
-    assert give_way(0.0, 0.0, 0.0, people, TABLE) is None
+    assert give_way(0.0, 0.0, 0.0, people, TABLE, P) is None
     assert vetoed(people) == ["forward:4", "forward:5"]
-    assert all(v == AVOID_PEOPLE for v in people_vetoes(0, 0, 0, MOVES, people, TABLE).values())
+    assert all(v == AVOID_PEOPLE for v in people_vetoes(0, 0, 0, MOVES, people, TABLE, P).values())
 
 
 def test_someone_coming_through_a_doorway_stops_the_robot_before_it() -> None:
@@ -76,7 +81,7 @@ def test_someone_coming_through_a_doorway_stops_the_robot_before_it() -> None:
     # one standing beside the door (no traffic, but an obstacle). 0.4 m and a second's wait
     # leave 3 - 1.68 - 0.4 = 0.92 m (> 0.88); 0.8 m leaves 0.04 m.
     people = seen((3.0, 0.0, math.pi, 1.2), (3.0, 1.0, 0.0, 0.0))
-    assert give_way(0.0, 0.0, 0.0, people, TABLE) == "right:1"
+    assert give_way(0.0, 0.0, 0.0, people, TABLE, P) == "right:1"
     assert vetoed(people) == ["forward:3", "forward:4", "forward:5"]
     # Nobody walking toward it and nobody near its way: nothing to avoid.
     assert give_way(0.0, 0.0, 0.0, seen((3.0, 3.0, 0.0, 1.0)), TABLE) is None
@@ -95,5 +100,32 @@ def test_moving_away_from_someone_already_too_close_is_allowed() -> None:
 
 
 def test_nobody_perceived_vetoes_nothing() -> None:
-    assert people_vetoes(0, 0, 0, MOVES, None, TABLE) == {}
+    assert people_vetoes(0, 0, 0, MOVES, None, TABLE, P) == {}
     assert give_way(0, 0, 0, PeopleSeen(time=0.0), TABLE) is None
+
+
+def test_the_shipped_margin_keeps_out_of_intimate_space_and_grows_with_the_move() -> None:
+    shipped = people_control().safety
+    assert shipped.margin == 0.45 and shipped.growth > 0
+    # Someone standing 3 m ahead: the body-to-body gap after a move of d is 3 - d - 0.58.
+    people = seen((3.0, 0.0, 0.0, 0.0))
+    # forward:3 (0.8 m) leaves 1.62 m (> 0.45 + 0.15 x 0.8 = 0.57); forward:4 (1.6 m) leaves
+    # 0.82 m (> 0.69); forward:5 (3.2 m) would touch.
+    assert sorted(people_vetoes(0, 0, 0, MOVES, people, TABLE)) == ["forward:5"]
+    # With 0.3 m and no growth forward:4 would still go, and forward:5 not.
+    assert vetoed(people) == ["forward:5"]
+    # Standing 2.3 m ahead: forward:4 leaves 0.12 m: vetoed both ways; forward:3 leaves 0.92:
+    # fine at 0.3, and at 0.45 + 0.12 = 0.57 too.
+    near = seen((2.3, 0.0, 0.0, 0.0))
+    assert sorted(people_vetoes(0, 0, 0, MOVES, near, TABLE)) == ["forward:4", "forward:5"]
+
+
+def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
+    # Crossing 2 m ahead, 2 m to the right, walking north: standing, the robot has them pass
+    # 2 m ahead (1.42 m body to body): waiting is safe.
+    assert give_way(0.0, 0.0, 0.0, seen((2.0, -2.0, math.pi / 2, 1.0)), TABLE) == "pause"
+    # Crossing 0.9 m ahead: standing, they pass 0.9 - 0.58 = 0.32 m off the robot's body,
+    # within intimate space: waiting would let them brush it, so no wait is mandated.
+    close = seen((0.9, -2.0, math.pi / 2, 1.0))
+    assert give_way(0.0, 0.0, 0.0, close, TABLE) is None
+    assert give_way(0.0, 0.0, 0.0, close, TABLE, P) == "pause"

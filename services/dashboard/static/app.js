@@ -7,10 +7,11 @@
 const ROBOT_RADIUS = 0.2794;
 const ACK = '{"type":"ack"}';
 const LAYERS = ["laser", "path", "targets", "plan", "regions", "exits", "doors", "trails",
-                "conveyors", "occupancy"];
+                "conveyors", "occupancy", "people", "density", "risk", "flow"];
 const view = {
   world: null, actions: {}, state: null, path: [], tasks: [], plan: null, model: null,
-  occupancy: null, run: null, decisions: 0, feedLimit: 200, pathLimit: 20000,
+  occupancy: null, people: null, crowd: null, run: null, decisions: 0, feedLimit: 200,
+  pathLimit: 20000,
   selected: null, shown: null, drag: null, layers: {}, asked: 0, waiting: 0,
 };
 const $ = (id) => document.getElementById(id);
@@ -61,6 +62,7 @@ function receive(message) {
     case "world": view.world = message.world; baseDirty = true; break;
     case "model": view.model = message.model; baseDirty = true; break;
     case "occupancy": setOccupancy(message.occupancy); break;
+    case "crowd": view.crowd = message.crowd; baseDirty = true; crowdNote(); break;
     case "answer": case "error": answered(message); break;
     default: break;
   }
@@ -86,6 +88,9 @@ function snapshot(message) {
   view.tasks = message.tasks || [];
   view.plan = message.plan;
   view.model = message.model;
+  view.people = message.people || null;
+  view.crowd = message.crowd || null;
+  crowdNote();
   view.decisions = message.decisions || 0;
   $("logout").hidden = !message.login;
   setOccupancy(message.occupancy);
@@ -98,6 +103,7 @@ function snapshot(message) {
 
 function frame(message) {
   if (message.state) view.state = message.state;
+  if (message.people) view.people = message.people;
   if (message.path) {
     view.path.push(...message.path);
     if (view.path.length > view.pathLimit) {
@@ -112,6 +118,13 @@ function frame(message) {
   if (message.feed) addFeed(message.feed);
   if (message.skipped) $("feed-note").textContent = `(${message.skipped} went by too fast to show)`;
   if (message.tasks || message.run || message.decisions || message.state) progress();
+}
+
+function crowdNote() {
+  const crowd = view.crowd;
+  $("crowd-note").textContent = crowd
+    ? `Crowd model (${crowd.learner}): ${crowd.observations} observations, revision ${crowd.revision}.`
+    : "";
 }
 
 function setOccupancy(grid) {
@@ -415,6 +428,7 @@ function drawBase(t) {
     g.drawImage(view.occupancy.layer, t.x(grid.origin[0]), t.y(grid.origin[1] + grid.height * grid.resolution),
       grid.width * grid.resolution * t.scale, grid.height * grid.resolution * t.scale);
   }
+  drawCrowd(g, t);
   const model = view.model;
   if (model && view.layers.conveyors) {
     const cell = model.conveyor_cell, most = Math.max(1, ...model.conveyors.map((c) => c[2]));
@@ -460,6 +474,57 @@ function drawBase(t) {
     if (view.layers.exits) {
       g.fillStyle = "rgba(30, 90, 160, 0.9)";
       for (const [x, y] of region.exits) { g.beginPath(); g.arc(t.x(x), t.y(y), 2.5 * px, 0, 2 * Math.PI); g.fill(); }
+    }
+  }
+}
+
+// The crowd model's layers under the floor's walls: density (blue) and risk (red) as cells
+// shaded by their share of the largest, the flow as an arrow per cell in its strongest
+// direction (0 east, 1 north-east, ...), longer the more people walked that way.
+function drawCrowd(g, t) {
+  const crowd = view.crowd;
+  if (!crowd) return;
+  const [ox, oy] = crowd.origin, c = crowd.cell, w = crowd.width;
+  const shade = (values, rgb) => {
+    const most = Math.max(1e-9, ...values);
+    values.forEach((v, k) => {
+      if (v <= 0) return;
+      const i = Math.floor(k / w), j = k % w;
+      g.fillStyle = `rgba(${rgb}, ${0.08 + (0.5 * v) / most})`;
+      g.fillRect(t.x(ox + j * c), t.y(oy + (i + 1) * c), c * t.scale, c * t.scale);
+    });
+  };
+  if (view.layers.density) shade(crowd.density, "40, 90, 200");
+  if (view.layers.risk && crowd.risk.length) shade(crowd.risk, "200, 40, 40");
+  if (view.layers.flow && crowd.flow.length) {
+    const most = Math.max(1e-9, ...crowd.flow.map((f) => f[2]));
+    g.strokeStyle = "rgba(40, 120, 60, 0.85)"; g.lineWidth = 1.5 * devicePixelRatio;
+    for (const [k, d, v] of crowd.flow) {
+      const i = Math.floor(k / w), j = k % w, a = (d * Math.PI) / 4;
+      const cx = ox + (j + 0.5) * c, cy = oy + (i + 0.5) * c, r = (0.2 + (0.3 * v) / most) * c;
+      const x0 = cx - r * Math.cos(a), y0 = cy - r * Math.sin(a);
+      const x1 = cx + r * Math.cos(a), y1 = cy + r * Math.sin(a);
+      g.beginPath(); g.moveTo(t.x(x0), t.y(y0)); g.lineTo(t.x(x1), t.y(y1)); g.stroke();
+      g.beginPath(); g.arc(t.x(x1), t.y(y1), 2 * devicePixelRatio, 0, 2 * Math.PI); g.stroke();
+    }
+  }
+}
+
+// Everyone on the floor, each a disc of their radius with a line in their walking direction.
+function drawPeople(t) {
+  const people = view.people;
+  if (!people || !view.layers.people) return;
+  const px = devicePixelRatio;
+  ctx.lineWidth = 1.2 * px;
+  for (const [, x, y, heading, speed, radius] of people.people) {
+    const r = Math.max(radius * t.scale, 2.5 * px);
+    ctx.fillStyle = "rgba(230, 126, 34, 0.75)"; ctx.strokeStyle = "rgba(140, 70, 10, 0.9)";
+    ctx.beginPath(); ctx.arc(t.x(x), t.y(y), r, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+    if (speed > 0.05) {
+      const reach = r + Math.min(1.5, speed) * 0.6 * t.scale;
+      ctx.beginPath(); ctx.moveTo(t.x(x), t.y(y));
+      ctx.lineTo(t.x(x) + reach * Math.cos(heading), t.y(y) - reach * Math.sin(heading));
+      ctx.stroke();
     }
   }
 }
@@ -578,6 +643,7 @@ function draw() {
     ctx.fillStyle = "rgba(200, 40, 40, 0.8)";
     for (const [hx, hy] of hits) ctx.fillRect(hx - px, hy - px, 2 * px, 2 * px);
   }
+  drawPeople(t);
   if (state) robotAt(t, state.pose, "#2f6f9f", "#163a55");
   if (view.shown) {
     const colour = view.shown.whatIf ? "rgba(230, 126, 34, 0.95)" : "rgba(20, 140, 120, 0.95)";
