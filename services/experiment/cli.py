@@ -21,6 +21,7 @@ from services.sim.people.track_log import TRACKS_FILE
 from services.sim.plot import plot_paths_over_heat
 from services.sim.world import WorldError, load_world, shipped_world_path
 from services.spatial_model import store
+from services.spatial_model.crowd_feed import load_crowd_model
 from services.spatial_model.plot import plot_model, plot_occupancy
 from services.why.profile import PROFILES as WHY_PROFILES
 
@@ -123,7 +124,7 @@ def main(args: argparse.Namespace) -> int:
     model, _ = store.load(run.stack / "model")
     grid_file = run.stack / "controller" / OCCUPANCY_FILE
     grid = load_occupancy(grid_file) if grid_file.exists() else None
-    plot_model(world, model, out / "spatial_model.png", grid)
+    plot_model(world, model, out / "spatial_model.png", grid, load_crowd_model(run.stack / "model"))
     if grid is not None:
         plot_occupancy(world, grid, out / "occupancy.png")
     t = report["targets"]

@@ -1,5 +1,6 @@
 """`whynav model plot`: the world with the learned regions, doors, trails, conveyor counts
-and skeleton drawn over it, and under them the occupancy grid a `plan` run built."""
+and skeleton drawn over it, under them the occupancy grid a `plan` run built, and the crowd
+model a `social` run learned (density as a heat map, the flow as arrows)."""
 
 from __future__ import annotations
 
@@ -17,10 +18,12 @@ from matplotlib.patches import Arc, Circle
 
 from common.exit_codes import NOT_FOUND
 from common.occupancy import OCCUPANCY_FILE, OccupancyFileError, load_occupancy
+from common.people import FLOW_DIRECTIONS, CrowdModel
 from common.records import OccupancyGrid, SpatialModel
 from services.sim.plot import floor_axes, save_figure
 from services.sim.world import World, WorldError, default_world, load_world
 from services.spatial_model import store
+from services.spatial_model.crowd_feed import load_crowd_model
 
 #: Unknown, free, occupied: light enough for the model to read over them.
 GRID_COLOURS = ("#e6e6e6", "#ffffff", "#4d4d4d")
@@ -65,13 +68,66 @@ def plot_occupancy(world: World, grid: OccupancyGrid, out: str | Path) -> Path:
     return save_figure(fig, out)
 
 
+def draw_crowd(ax: object, crowd: CrowdModel, fig: object) -> None:
+    """The crowd model's density (people per look, a heat map) and its flow (an arrow per
+    cell in the strongest direction, as long as its share of the strongest)."""
+    n = crowd.width * crowd.height
+    if n == 0 or len(crowd.density) != n:
+        return
+    density = np.asarray(crowd.density, dtype=np.float64).reshape(crowd.height, crowd.width)
+    x0, y0, c = crowd.origin_x, crowd.origin_y, crowd.cell
+    extent = (x0, x0 + crowd.width * c, y0, y0 + crowd.height * c)
+    shown = ax.imshow(  # type: ignore[attr-defined]
+        np.ma.masked_less_equal(density, 0.0),
+        origin="lower",
+        cmap="Blues",
+        alpha=0.55,
+        extent=extent,
+        interpolation="nearest",
+        zorder=-0.5,
+    )
+    fig.colorbar(shown, ax=ax, shrink=0.6, label="crowd density (people seen per look)")  # type: ignore[attr-defined]
+    if len(crowd.flow) != n * FLOW_DIRECTIONS:
+        return
+    flow = np.asarray(crowd.flow, dtype=np.float64).reshape(n, FLOW_DIRECTIONS)
+    best = flow.argmax(axis=1)
+    strength = flow[np.arange(n), best]
+    moving = strength > 0
+    if not moving.any():
+        return
+    k = np.flatnonzero(moving)
+    i, j = np.divmod(k, crowd.width)
+    angle = best[k] * (2 * math.pi / FLOW_DIRECTIONS)
+    length = 0.8 * c * strength[k] / strength[k].max()
+    ax.quiver(  # type: ignore[attr-defined]
+        x0 + (j + 0.5) * c,
+        y0 + (i + 0.5) * c,
+        length * np.cos(angle),
+        length * np.sin(angle),
+        angles="xy",
+        scale_units="xy",
+        scale=1.0,
+        color="tab:green",
+        width=0.002,
+        zorder=3,
+    )
+
+
 def plot_model(
-    world: World, model: SpatialModel, out: str | Path, occupancy: OccupancyGrid | None = None
+    world: World,
+    model: SpatialModel,
+    out: str | Path,
+    occupancy: OccupancyGrid | None = None,
+    crowd: CrowdModel | None = None,
 ) -> Path:
     x0, y0, x1, y1 = world.bounds
     fig, ax = floor_axes(world, linewidth=0.6)
     if occupancy is not None:
         draw_occupancy(ax, occupancy, zorder=-1)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+    if crowd is not None:
+        draw_crowd(ax, crowd, fig)
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
     cell = model.conveyor_cell
@@ -125,6 +181,8 @@ def plot_model(
     if occupancy is not None:
         known = np.count_nonzero(np.frombuffer(occupancy.cells, dtype=np.uint8))
         seen = f"; grid {known * occupancy.resolution**2:,.0f} m² seen"
+    if crowd is not None:
+        seen += f"; crowd model ({crowd.learner}) of {crowd.observations} looks"
     ax.set_title(
         f"{world.name}: spatial model revision {model.revision} — {len(model.regions)} "
         f"regions, {sum(len(r.doors) for r in model.regions)} doors, "
@@ -151,7 +209,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def plot_job(args: argparse.Namespace) -> int:
-    if not (Path(args.run_folder) / store.MODEL_FILE).exists():
+    crowd = load_crowd_model(args.run_folder) if Path(args.run_folder).is_dir() else None
+    if not (Path(args.run_folder) / store.MODEL_FILE).exists() and crowd is None:
         where = "no such folder" if not Path(args.run_folder).exists() else "no spatial model"
         print(
             f"whynav model plot: {args.run_folder}: {where} (give the model folder of a "
@@ -174,8 +233,13 @@ def plot_job(args: argparse.Namespace) -> int:
         except OccupancyFileError as e:
             print(f"whynav model plot: {e}", file=sys.stderr)
             return e.code
+    extras = []
+    if grid is not None:
+        extras.append(f"the occupancy grid of {grid_file}")
+    if crowd is not None:
+        extras.append(f"the crowd model ({crowd.observations} observations)")
     print(
-        f"wrote {plot_model(world, model, args.out, grid)}"
-        + (f" (with the occupancy grid of {grid_file})" if grid is not None else "")
+        f"wrote {plot_model(world, model, args.out, grid, crowd)}"
+        + (f" (with {' and '.join(extras)})" if extras else "")
     )
     return 0
