@@ -96,7 +96,9 @@ def scenarios(targets: int, only: list[str] | None) -> list[Scenario]:
         got = menge(folder, scene, name)
         if got is not None:
             world, people = got
-            out.append((name, world, people, world.targets("all")[:targets]))
+            # A scenario with fewer targets than asked for tours them again.
+            listed = world.targets("all")
+            out.append((name, world, people, (listed * targets)[:targets]))
     for seed, (w, h), n in ((3, (40.0, 30.0), 30), (5, (60.0, 40.0), 60)):
         name = f"generated-{seed}-{w:g}x{h:g}-{n}"
         if only and name not in only:

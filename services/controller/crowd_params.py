@@ -34,6 +34,10 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     walking: float
     growth: float
     wait_margin: float
+    stuck_after: int
+    stuck_margin: float
+    patience: int
+    impatient_for: int
 
 
 class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

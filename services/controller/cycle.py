@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+import msgspec
 import numpy as np
 import numpy.typing as npt
 
@@ -30,6 +31,7 @@ from services.controller.advisors.base import Advisor
 from services.controller.advisors.commonsense import COMMONSENSE
 from services.controller.advisors.crowd import CROWD
 from services.controller.advisors.spatial import spatial_advisors
+from services.controller.crowd_params import people_control
 from services.controller.enforcer import ENFORCER
 from services.controller.people_safety import Yielding, people_vetoes, yielding
 from services.controller.perception import Scan
@@ -95,6 +97,11 @@ class DecisionCycle:
             advisors += [CROWD[n] for n in profile.crowd]
         self.advisors: list[Advisor] = list(advisors)
         self.people_rules: PeopleRules | None = profile.people
+        #: Decisions in a row in which AvoidPeople left no move forward (hemmed in), in which
+        #: the robot gave way, and still to go without giving way (its patience ran out).
+        self.hemmed = 0
+        self.waited = 0
+        self.impatient = 0
         #: The crowd model learned from what the robot perceives (a profile with people); the
         #: learner service learns the same one from the decision log.
         self.crowd_learner: CrowdKeeper | None = None
@@ -258,22 +265,44 @@ class DecisionCycle:
     def _people_vetoes(
         self, scan: Scan, actions: tuple[str, ...], people: PeopleSeen | None
     ) -> dict[str, str]:
+        """AvoidPeople's vetoes; hemmed in for long (every move forward vetoed, decision
+        after decision), with the least margin, so that people standing round the robot do
+        not keep it there for ever."""
         rules = self.people_rules
         if rules is None or not rules.avoid or people is None or not people.people:
+            self.hemmed = 0
             return {}
         table = self.profile.actions
         radius = self.profile.robot_radius
-        return people_vetoes(
-            scan.x, scan.y, scan.theta, actions, people, table, robot_radius=radius
+        safety = people_control().safety
+        if self.hemmed >= safety.stuck_after:
+            safety = msgspec.structs.replace(safety, margin=safety.stuck_margin, growth=0.0)
+        near = people_vetoes(
+            scan.x, scan.y, scan.theta, actions, people, table, safety, robot_radius=radius
         )
+        moves = [a for a in actions if parse_action(a).kind == "forward"]
+        self.hemmed = self.hemmed + 1 if all(a in near for a in moves) else 0
+        return near
 
     def _yielding(self, scan: Scan, people: PeopleSeen | None) -> Yielding | None:
+        """GiveWay's mandate, unless the robot has given way so long that it now picks its
+        way through (a stream of people that never ends)."""
         rules = self.people_rules
         if rules is None or not rules.give_way or people is None or not people.people:
+            self.waited = 0
+            return None
+        safety = people_control().safety
+        if self.impatient > 0:
+            self.impatient -= 1
             return None
         table = self.profile.actions
         radius = self.profile.robot_radius
-        return yielding(scan.x, scan.y, scan.theta, people, table, robot_radius=radius)
+        found = yielding(scan.x, scan.y, scan.theta, people, table, robot_radius=radius)
+        self.waited = self.waited + 1 if found is not None else 0
+        if self.waited > safety.patience:
+            self.waited, self.impatient = 0, safety.impatient_for
+            return None
+        return found
 
     def _vote(
         self,
