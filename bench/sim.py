@@ -1,8 +1,12 @@
 """Benchmark: the simulator on hunter-10 (4,881 walls): one 660-beam scan, and one 1.6 m
-move with its scan, for each way of casting the laser that was considered.
+move with its scan, for each way of casting the laser that was considered; and the simulator
+with people (`--people N`, default 261, the largest SemaFORR scenario's count) on a generated
+60 x 90 m office: how many times faster than real time its actions go, the robot wandering
+among them (moves, turns, waits), every action with its scan and the people detector.
 
-Goal: scan median <= 2 ms, move-and-scan median <= 4 ms. Prints median and p99 and
-writes JSON. Run: `.venv/bin/python -m bench.sim [--world FILE]`.
+Goals: scan median <= 2 ms, move-and-scan median <= 4 ms; with people >= 10x real time.
+Prints median and p99 and writes JSON. Run: `.venv/bin/python -m bench.sim [--world FILE]
+[--people N] [--seconds S]`.
 """
 
 from __future__ import annotations
@@ -23,9 +27,11 @@ import pymunk
 from bench.results import latency, write_results
 from common.actions import Action
 from common.records import Pose
+from services.sim.generate import generate_office
 from services.sim.laser import Laser, LaserSpec, brute_force_scan
+from services.sim.people.walkers import walkers
 from services.sim.reachability import free_space
-from services.sim.simulator import Simulator
+from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import ROBOT_RADIUS, World, load_world
 
 HUNTER = Path(__file__).resolve().parents[1].parent / "shared" / "worlds" / "hunter-10.json"
@@ -77,6 +83,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", default=str(HUNTER))
     parser.add_argument("--samples", type=int, default=2000)
+    parser.add_argument("--people", type=int, default=261)
+    parser.add_argument("--seconds", type=float, default=120.0, help="simulated, among people")
     parser.add_argument("--out", default="bench/results/sim.json")
     args = parser.parse_args()
     world = load_world(args.world)
@@ -123,9 +131,51 @@ def main() -> int:
         other = results[name]
         assert isinstance(other, dict)
         print(f"  numba grid is {other['median_ms'] / grid['median_ms']:.0f}x faster than {name}")
-    print("goals: scan median <= 2 ms, move-and-scan median <= 4 ms")
+    if args.people:
+        among = among_people(args.people, args.seconds)
+        results["among_people"] = among
+        print(
+            f"among {args.people} people on {among['world']}: {among['x_real_time']:.1f}x real "
+            f"time ({among['actions']} actions, {among['simulated_s']:.0f} simulated s in "
+            f"{among['wall_s']:.1f} s, {among['seen_median']:.0f} people seen a scan)"
+        )
+    print("goals: scan median <= 2 ms, move-and-scan median <= 4 ms; among people >= 10x")
     write_results(args.out, results)
     return 0
+
+
+def among_people(count: int, seconds: float, seed: int = 1) -> dict[str, object]:
+    """The simulator's own pace among `count` walkers: Simulator.act (the crowd stepping,
+    the body among people, the laser with people in it and the detector) for `seconds` of
+    simulated time, the robot moving on where it can and turning where it cannot."""
+    world = generate_office(3, 60, 90)
+    sim = Simulator(world, SimConfig(seed=seed), walkers(world, count, seed=seed))
+    rng = np.random.default_rng(seed)
+    seen = []
+    actions = 0
+    began = time.perf_counter()
+    while sim.time < seconds:
+        state = sim.state
+        ahead = state.ranges[len(state.ranges) // 2]
+        if ahead > 2.0:
+            action = Action("forward", 3)
+        elif rng.random() < 0.2:
+            action = Action("pause")
+        else:
+            action = Action("left" if rng.random() < 0.5 else "right", 2)
+        sim.act(action)
+        actions += 1
+        seen.append(len(sim.state.people.people) if sim.state.people else 0)
+    wall = time.perf_counter() - began
+    return {
+        "world": world.name,
+        "people": count,
+        "actions": actions,
+        "simulated_s": sim.time,
+        "wall_s": wall,
+        "x_real_time": sim.time / wall,
+        "seen_median": float(np.median(seen)) if seen else 0.0,
+    }
 
 
 if __name__ == "__main__":

@@ -175,10 +175,11 @@ def goals_met(soc: dict[str, Any], vs: dict[str, Any]) -> dict[str, bool | None]
 
 def cusum_moved_crowd(seed: int = 1) -> dict[str, Any]:
     """Twelve people stand in the east end of a 30 x 10 m hall for 40 s, then walk to the
-    west end and stand there; the robot stands in the middle looking west, its CUSUM crowd
+    west end and stay there; the robot stands in the middle looking west, its CUSUM crowd
     model learning from its detector once a second. How many observations after the people
-    arrived before the model notices the change in the west cells (a change counted there,
-    and a density of at least half what stands there), against plain counts."""
+    arrived (all of them west of x = 6 m) before the model notices the change in the west
+    cells (a change counted there, and a density of at least half what stands there), against
+    plain counts."""
     walls = [(0, 0, 30, 0), (30, 0, 30, 10), (30, 10, 0, 10), (0, 10, 0, 0)]
     world = check_world(
         World(
@@ -220,33 +221,40 @@ def cusum_moved_crowd(seed: int = 1) -> dict[str, Any]:
     keepers = {"cusum": CrowdKeeper("cusum", seed), "counts": CrowdKeeper("counts", seed)}
     found: dict[str, int | None] = dict.fromkeys(keepers)
     arrived: float | None = None
-    observations_after = 0
-    last_obs = None
-    for _ in range(int(140 / body.time_step)):
+    # Per observation after the arrival: the model's density over the west cells, whether a
+    # change was found there, and how many people the detector saw in them (the new rate).
+    history: dict[str, list[tuple[float, bool]]] = {name: [] for name in keepers}
+    seen_west: list[int] = []
+    counted: dict[str, int] = dict.fromkeys(keepers, 0)
+    for _ in range(int(160 / body.time_step)):
         floor.pause(body, body.time_step)
         pose = body.pose
         ranges, seen = floor.see(pose, laser.scan(pose.x, pose.y, pose.theta), geometry)
         here = floor.crowd.positions
-        if arrived is None and np.all(here[:, 0] < 6.0) and np.all(floor.crowd.speeds < 0.05):
+        if arrived is None and np.all(here[:, 0] < 6.0):
             arrived = seen.time
         for name, keeper in keepers.items():
             model = keeper.observe(seen, pose, ranges, geometry)
-            if model is None or arrived is None or found[name] is not None:
+            if model is None or arrived is None or model.observations == counted[name]:
                 continue
-            cells = {model.cell_index(x, y) for x, y in west}
-            cells.discard(None)
+            counted[name] = model.observations
+            cells = {model.cell_index(x, y) for x, y in west} - {None}
             density = sum(model.density[c] for c in cells if c is not None)
             changed = any(model.changes[c] > 0 for c in cells if c is not None)
-            if (changed or name == "counts") and density >= 0.5 * len(west):
-                found[name] = observations_after
-        if arrived is not None:
-            model = keepers["cusum"].model
-            if model is not None and model.observations != last_obs:
-                last_obs = model.observations
-                observations_after += 1
+            history[name].append((density, changed))
+            if name == "cusum":
+                seen_west.append(sum(1 for q in seen.people if q.x < 6.5))
+    rate = float(np.mean(seen_west)) if seen_west else 0.0
+    for name, rows in history.items():
+        for k, (density, changed) in enumerate(rows):
+            if density >= 0.5 * rate and (changed or name != "cusum"):
+                found[name] = k + 1
+                break
+    observations_after = len(history["cusum"])
     return {
         "people": len(people),
         "arrived_s": arrived,
+        "seen_there_per_look": rate,
         "observations_to_notice": found,
         "observed_after_arrival": observations_after,
     }
@@ -381,9 +389,11 @@ def report_md(results: dict[str, Any]) -> str:
             "",
             f"{c['people']} people stood at one end of a hall and then walked to the other; "
             f"the robot, standing in between, learned once a second from its detector. After "
-            f"they arrived, the CUSUM model noticed the change in the cells they now stand in "
-            f"after {seen.get('cusum')} observations; plain counts reached the same density "
-            f"estimate after {seen.get('counts')} (None: not within "
+            f"they arrived (the detector then saw {c['seen_there_per_look']:.1f} of them a look "
+            f"there, the nearest hiding the others), the CUSUM model noticed the change in the "
+            f"cells they now stand in, its density there reaching half that, after "
+            f"{seen.get('cusum')} observations; plain counts, diluted by the empty looks "
+            f"before, reached it after {seen.get('counts')} (None: not within "
             f"{c['observed_after_arrival']} observations).",
             "",
         ]

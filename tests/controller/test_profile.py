@@ -30,7 +30,11 @@ def test_every_shipped_profile_parses_and_builds_a_cycle(name: str) -> None:
     profile = load_controller_profile(name)
     assert profile.name == name
     cycle = DecisionCycle(profile, seed=0)
-    assert [a.name for a in cycle.advisors] == [*profile.commonsense, *profile.spatial]
+    assert [a.name for a in cycle.advisors] == [
+        *profile.commonsense,
+        *profile.spatial,
+        *profile.crowd,
+    ]
 
 
 def changed(path: str, value: Any, name: str = "paper") -> dict[str, Any]:
