@@ -20,7 +20,14 @@ import numpy.typing as npt
 
 from common.people import FLOW_DIRECTIONS, CrowdModel, PeopleSeen
 from common.records import LaserGeometry, Pose
-from services.spatial_model.crowd_learners import Counts, Cusum, Discounted, Learner, Thompson
+from services.spatial_model.crowd_learners import (
+    Counts,
+    Cusum,
+    Discounted,
+    Learner,
+    Thompson,
+    regridded,
+)
 from services.spatial_model.crowd_params import CrowdParams, crowd_params
 
 FloatArray = npt.NDArray[np.float64]
@@ -40,6 +47,29 @@ class CrowdGrid:
     @property
     def cells(self) -> int:
         return self.width * self.height
+
+    def covers(self, xmin: float, ymin: float, xmax: float, ymax: float) -> bool:
+        x0, y0 = self.origin
+        x1, y1 = x0 + self.width * self.cell, y0 + self.height * self.cell
+        return x0 <= xmin and y0 <= ymin and xmax < x1 and ymax < y1
+
+    def grown(
+        self, xmin: float, ymin: float, xmax: float, ymax: float, margin: float
+    ) -> tuple[CrowdGrid, npt.NDArray[np.int64]]:
+        """A grid of the same cells (whole cells added on each side, `margin` m beyond the
+        box where it grows) covering this one and the box, and where each old cell went."""
+        c = self.cell
+        x0, y0 = self.origin
+        x1, y1 = x0 + self.width * c, y0 + self.height * c
+        left = math.ceil(max(0.0, x0 - (xmin - margin)) / c) if xmin < x0 else 0
+        down = math.ceil(max(0.0, y0 - (ymin - margin)) / c) if ymin < y0 else 0
+        right = math.ceil(max(0.0, (xmax + margin) - x1) / c) if xmax >= x1 else 0
+        up = math.ceil(max(0.0, (ymax + margin) - y1) / c) if ymax >= y1 else 0
+        new = CrowdGrid((x0 - left * c, y0 - down * c, x1 + right * c, y1 + up * c), c)
+        # Rounding must not shave a cell: the sizes are counted, not measured.
+        new.width, new.height = self.width + left + right, self.height + down + up
+        i, j = np.divmod(np.arange(self.cells), self.width)
+        return new, np.asarray((i + down) * new.width + (j + left), dtype=np.int64)
 
     def index(self, x: FloatArray, y: FloatArray) -> npt.NDArray[np.int64]:
         """Row-major cell of each point, -1 off the grid."""
@@ -105,6 +135,40 @@ class CrowdLearner:
         self.revision = 0
         self.last: float | None = None
 
+    @classmethod
+    def around(
+        cls,
+        xmin: float,
+        ymin: float,
+        xmax: float,
+        ymax: float,
+        learner: str = "counts",
+        params: CrowdParams | None = None,
+        seed: int = 0,
+    ) -> CrowdLearner:
+        """A learner for a robot with no map: a grid round a box (what it has seen so far)
+        on the lattice of whole cells from (0, 0), that `cover` grows as it sees more."""
+        p = params or crowd_params()
+        c, m = p.grid.cell, p.grid.grow_margin
+        x0, y0 = math.floor((xmin - m) / c) * c, math.floor((ymin - m) / c) * c
+        x1, y1 = math.ceil((xmax + m) / c) * c, math.ceil((ymax + m) / c) * c
+        return cls((x0, y0, max(x1, x0 + c), max(y1, y0 + c)), learner, p, seed)
+
+    def cover(self, xmin: float, ymin: float, xmax: float, ymax: float) -> bool:
+        """Grow the grid (keeping every cell and what it learned) to cover the box, unless it
+        would pass `grid.max_cells`; whether it grew."""
+        grid = self.grid
+        if grid.covers(xmin, ymin, xmax, ymax):
+            return False
+        new, moved = grid.grown(xmin, ymin, xmax, ymax, self.params.grid.grow_margin)
+        if new.cells > self.params.grid.max_cells:
+            return False
+        self.learner.regrid(new.cells, moved)
+        self.risk = np.asarray(regridded(self.risk, new.cells, moved))
+        self.visits = np.asarray(regridded(self.visits, new.cells, moved))
+        self.grid = new
+        return True
+
     def observe(
         self, seen: PeopleSeen, pose: Pose, ranges: FloatArray, laser: LaserGeometry
     ) -> bool:
@@ -163,3 +227,47 @@ class CrowdLearner:
             time=self.last or 0.0,
             revision=self.revision,
         )
+
+
+class CrowdKeeper:
+    """The crowd model of a robot that has no map, learned one decision state at a time: a
+    CrowdLearner over cells of the lattice of whole cells from (0, 0), grown (no cell ever
+    moving) to cover what the laser has seen. The controller keeps one to decide with, and
+    the learner service one learned from the decision log: the same states in the same
+    order, the same learner and seed, give the same model. The model is made again only
+    when a new observation was learned (at most once a simulated second)."""
+
+    def __init__(self, learner: str = "cusum", seed: int = 0, params: CrowdParams | None = None):
+        if learner not in LEARNERS:
+            raise ValueError(f"learner: {learner!r} is not one of {', '.join(LEARNERS)}")
+        self.learner_name = learner
+        self.seed = seed
+        self.params = params
+        self.learner: CrowdLearner | None = None
+        self._model: CrowdModel | None = None
+
+    @property
+    def model(self) -> CrowdModel | None:
+        """The newest model (None before any observation)."""
+        return self._model
+
+    def observe(
+        self, people: PeopleSeen, pose: Pose, ranges: FloatArray, laser: LaserGeometry
+    ) -> CrowdModel | None:
+        """Learn from one report and its scan; the model, once anything was observed."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        angles = pose.theta + laser.angle_min + np.arange(len(ranges)) * laser.angle_increment
+        ex, ey = pose.x + ranges * np.cos(angles), pose.y + ranges * np.sin(angles)
+        finite = np.isfinite(ex) & np.isfinite(ey)
+        xs = [pose.x, *ex[finite].tolist(), *(p.x for p in people.people)]
+        ys = [pose.y, *ey[finite].tolist(), *(p.y for p in people.people)]
+        box = (min(xs), min(ys), max(xs), max(ys))
+        if self.learner is None:
+            self.learner = CrowdLearner.around(
+                *box, learner=self.learner_name, params=self.params, seed=self.seed
+            )
+        else:
+            self.learner.cover(*box)
+        if self.learner.observe(people, pose, ranges, laser) or self._model is None:
+            self._model = self.learner.model()
+        return self._model if self._model.learned else None
