@@ -7,7 +7,9 @@ not pay for the simulator's numba and matplotlib imports.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
+import signal
 import sys
 import threading
 import time
@@ -274,7 +276,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _leave_promptly(status: int) -> None:
     """A command is done: if threads Zenoh left behind would hold the interpreter at exit
-    (a session not closed after an interruption), leave anyway once they had 2 s."""
+    (a session not closed after an interruption), leave anyway once they had 2 s. A service
+    told to stop has closed everything and has a deadline armed (common/shell.py): it leaves
+    now, as the interpreter's own teardown on a busy machine could outlast the deadline and
+    turn a clean stop into a kill."""
+    if signal.getitimer(signal.ITIMER_REAL)[0] > 0:
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
     others = [
         t
         for t in threading.enumerate()
