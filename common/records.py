@@ -122,6 +122,21 @@ class Waypoint(msgspec.Struct, frozen=True, array_like=True):
     landmark: str = ""
 
 
+class CrowdedStretch(msgspec.Struct, frozen=True, array_like=True):
+    """A stretch of a planned route the crowd model held crowded when the plan was made,
+    written [leg, x0, y0, x1, y1, density]: on the leg that leads to waypoint `leg`
+    (len(waypoints): the leg to the goal), from (x0, y0) to (x1, y1) in the way the route
+    goes, and the highest density estimate along it (people per exposure). What Why may warn
+    of a crowded stretch from."""
+
+    leg: int
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    density: float
+
+
 class PlanCandidate(Part):
     """One distinct route a replanning decision weighed, and how every planner rated it."""
 
@@ -171,6 +186,11 @@ class Plan(Part):
     alternative_known: dict[str, float] = {}
     alternative_length: float | None = None
     alternative_waypoints: list[Waypoint] = []
+    #: The stretches of the chosen route (and of the alternative's) where the crowd model
+    #: said, when the plan was made, that it is crowded (crowd.toml [route]); empty without a
+    #: crowd model (profiles without people) or when nowhere on the way is.
+    crowded: list[CrowdedStretch] = []
+    alternative_crowded: list[CrowdedStretch] = []
     #: This decision made the plan (a tier-2 decision), and why: "new_target", "blocked",
     #: "no_progress" or "budget".
     replanned: bool = False

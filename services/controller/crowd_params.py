@@ -49,10 +49,25 @@ class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True
     neighbourhood: float
 
 
+class CrowdRouteParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """When tier 2 records a stretch of a plan's route as crowded (Plan.crowded)."""
+
+    #: A point of the route is crowded where its cell's density estimate is at least this
+    #: (people per exposure) ...
+    crowded: float
+    #: ... learned from at least this many exposures of the cell.
+    evidence: float
+    #: The route is read every `step` m along it.
+    step: float
+    #: Stretches shorter than this are not recorded (m).
+    min_length: float
+
+
 class PeopleControl(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     advisors: AdvisorParams
     safety: SafetyParams
     planners: CrowdPlannerParams
+    route: CrowdRouteParams
 
 
 @cache

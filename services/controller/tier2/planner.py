@@ -107,7 +107,7 @@ class Planner:
         if chosen < 0:
             return None
         self.plans += 1
-        plan = describe(self.plans, candidates, chosen, reason)
+        plan = describe(self.plans, candidates, chosen, reason, self.crowd)
         plan = msgspec.structs.replace(plan, planning_ms=(time.perf_counter() - began) * 1e3)
         return Planned(candidates[chosen].route, plan)
 
@@ -144,12 +144,20 @@ class Planner:
         return self._maps
 
 
-def describe(ident: int, candidates: list[Candidate], chosen: int, reason: str) -> Plan:
+def describe(
+    ident: int,
+    candidates: list[Candidate],
+    chosen: int,
+    reason: str,
+    crowd: CrowdModel | None = None,
+) -> Plan:
     """The plan record of a vote: the chosen route and how every planner scored it, the
-    strongest alternative, and every candidate put to (or kept from) the vote."""
+    strongest alternative, every candidate put to (or kept from) the vote, and with a crowd
+    model the stretches of both routes it holds crowded now."""
     best = candidates[chosen]
     other = runner_up(candidates, chosen)
     alt = candidates[other] if other >= 0 else None
+    crowded = crowd_planners.crowded_stretches
     return Plan(
         id=ident,
         planner=best.planners[0],
@@ -165,6 +173,8 @@ def describe(ident: int, candidates: list[Candidate], chosen: int, reason: str) 
         alternative_known=dict(alt.known) if alt else {},
         alternative_length=alt.route.length if alt else None,
         alternative_waypoints=waypoints_of(alt.route) if alt else [],
+        crowded=crowded(crowd, best.route.points),
+        alternative_crowded=crowded(crowd, alt.route.points) if alt else [],
         replanned=True,
         reason=reason,
         candidates=[
