@@ -9,7 +9,15 @@ from __future__ import annotations
 import math
 
 from common.actions import PAUSE, ActionNameError, ActionSet, parse_action
-from common.records import VETOERS, YIELDING_TIERS, DecisionRecord, Plan, Tier, Waypoint
+from common.records import (
+    VETOERS,
+    YIELDING_TIERS,
+    CrowdedStretch,
+    DecisionRecord,
+    Plan,
+    Tier,
+    Waypoint,
+)
 from common.validation import MAX_DECISION_ID, RecordError
 from services.why.profile import WhyProfile
 
@@ -155,6 +163,22 @@ def _check_waypoints(waypoints: list[Waypoint], field: str) -> None:
                 raise _bad_plan(f"{field}[{i}].{axis}", f"{value!r} is not a finite coordinate")
 
 
+def _check_crowded(stretches: list[CrowdedStretch], legs: int, field: str) -> None:
+    for i, stretch in enumerate(stretches):
+        if not 0 <= stretch.leg <= legs:
+            raise _bad_plan(
+                f"{field}[{i}].leg",
+                f"{stretch.leg} is not a leg of the route in 0 ... {legs} "
+                "(the leg to waypoint `leg`; len(waypoints) = the leg to the goal)",
+            )
+        for name in ("x0", "y0", "x1", "y1"):
+            value = getattr(stretch, name)
+            if not math.isfinite(value):
+                raise _bad_plan(f"{field}[{i}].{name}", f"{value!r} is not a finite coordinate")
+        if not math.isfinite(stretch.density) or stretch.density < 0.0:
+            raise _bad_plan(f"{field}[{i}].density", f"{stretch.density!r} is not a density >= 0")
+
+
 def _check_planner_numbers(values: dict[str, float], field: str, scores: bool) -> None:
     for planner, value in values.items():
         if not planner:
@@ -167,7 +191,8 @@ def _check_planner_numbers(values: dict[str, float], field: str, scores: bool) -
 def validate_plan(plan: Plan) -> None:
     """Check the tier-2 plan a decision followed, naming the field (`plan.scores.distance`):
     finite coordinates, lengths and costs, scores in [0, 10] (they are normalised), `current`
-    within 0 ... len(waypoints), and non-empty planner names."""
+    within 0 ... len(waypoints), crowded stretches on legs of their route, and non-empty planner
+    names."""
     if plan.id < 1:
         raise _bad_plan("plan.id", f"{plan.id} is not a plan number (they count from 1)")
     if not plan.planner:
@@ -189,6 +214,10 @@ def validate_plan(plan: Plan) -> None:
     if plan.alternative_length is not None:
         _check_length(plan.alternative_length, "plan.alternative_length")
     _check_waypoints(plan.alternative_waypoints, "plan.alternative_waypoints")
+    _check_crowded(plan.crowded, len(plan.waypoints), "plan.crowded")
+    _check_crowded(
+        plan.alternative_crowded, len(plan.alternative_waypoints), "plan.alternative_crowded"
+    )
     if not math.isfinite(plan.planning_ms) or plan.planning_ms < 0.0:
         raise _bad_plan("plan.planning_ms", f"{plan.planning_ms!r} is not a finite time >= 0")
 

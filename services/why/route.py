@@ -8,6 +8,12 @@ more than 22.5 up to 67.5 slightly, more than 67.5 up to 112.5 a turn, up to 157
 beyond that around. Straight corners merge into one leg; gentle bends that add up to more than
 22.5 degrees from the way the leg began are spoken as the turn they make together. Legs shorter
 than the profile's `min_leg` fold into the next one.
+
+Where the plan records a crowded stretch (Plan.crowded: what the crowd model held crowded
+when the plan was made, the `social` profile) still ahead on a leg, that leg is said to go
+through it, in the profile's `crowded` words ("then go about 4 meters through a crowded
+stretch"); a profile without them, or a plan without crowded stretches, words the route as
+if there were none.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ from typing import Any
 
 import msgspec
 
-from common.records import DecisionRecord, Plan, Waypoint
+from common.records import CrowdedStretch, DecisionRecord, Plan, Waypoint
 from common.validation import RecordError
 from services.why.phrase_table import PhraseTable
 from services.why.wording import join_list
@@ -61,6 +67,13 @@ class RouteWording(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     planner_turns: dict[str, str] = {}
     alternative: str | None = None
     alternative_direct: str | None = None
+    #: A leg through a crowded stretch, said after the landmarks it passes ("through a crowded
+    #: stretch"); empty: crowded stretches are not spoken.
+    crowded: str = ""
+    #: The direct way when it runs through a crowded stretch (None: as `ours_direct`, and
+    #: `alternative_direct`).
+    ours_direct_crowded: str | None = None
+    alternative_direct_crowded: str | None = None
 
     def __post_init__(self) -> None:
         if len(self.turns) != 7:
@@ -90,6 +103,8 @@ class RouteLeg:
     length: float
     turn_landmark: str = ""
     passed: list[str] = field(default_factory=list)
+    #: It runs through a stretch the plan records as crowded.
+    crowded: bool = False
 
 
 @dataclass
@@ -97,6 +112,9 @@ class _Node:
     x: float
     y: float
     landmark: str = ""
+    #: Its place among the route's points (robot, waypoints, target): the legs of the
+    #: original route from here to the next node are those it covers.
+    index: int = 0
     #: Landmarks of folded-away waypoints, passed on the leg that leaves this node.
     passed: list[str] = field(default_factory=list)
 
@@ -122,18 +140,44 @@ def _nodes(start: Point, waypoints: list[Waypoint], target: Point, min_leg: floa
     """The route's corners, with waypoints closer than `min_leg` to the previous corner (or a
     last corner closer than that to the target) folded away, their landmarks kept as passed."""
     nodes = [_Node(*start)]
-    for point in waypoints:
-        node = _Node(point.x, point.y, point.landmark.strip())
+    for index, point in enumerate(waypoints, start=1):
+        node = _Node(point.x, point.y, point.landmark.strip(), index)
         if _distance(nodes[-1], node) < min_leg:
             nodes[-1].passed += [node.landmark] if node.landmark else []
             continue
         nodes.append(node)
-    end = _Node(*target)
+    end = _Node(*target, index=len(waypoints) + 1)
     while len(nodes) > 1 and _distance(nodes[-1], end) < min_leg:
         last = nodes.pop()
         nodes[-1].passed += ([last.landmark] if last.landmark else []) + last.passed
     nodes.append(end)
     return nodes
+
+
+def crowded_segments(
+    pose: tuple[float, float, float],
+    waypoints: list[Waypoint],
+    target: Point,
+    stretches: list[CrowdedStretch],
+    first_leg: int,
+) -> list[bool]:
+    """Per segment of the way left (robot to the first waypoint, ..., last waypoint to the
+    target), whether a crowded stretch lies on it ahead: segment k is the plan's leg
+    `first_leg` + k, and on the first one, which the robot is on, a stretch counts only
+    while its end is nearer the waypoint than the robot is (it is not yet behind)."""
+    points = [(pose[0], pose[1]), *((p.x, p.y) for p in waypoints), target]
+    out = [False] * (len(points) - 1)
+    for stretch in stretches:
+        k = stretch.leg - first_leg
+        if not 0 <= k < len(out):
+            continue
+        if k == 0:
+            end = points[1]
+            ahead = math.dist((stretch.x1, stretch.y1), end) < math.dist(points[0], end) - 1e-9
+            if not ahead:
+                continue
+        out[k] = True
+    return out
 
 
 def route_legs(
@@ -142,12 +186,16 @@ def route_legs(
     target: Point,
     min_leg: float,
     from_heading: bool,
+    crowded: list[bool] | None = None,
 ) -> list[RouteLeg]:
     """The legs from the robot through the waypoints to the target; empty when the way is
-    direct (no waypoint is left once short legs are folded)."""
+    direct (no waypoint is left once short legs are folded). `crowded`: per segment of the
+    way (crowded_segments), whether it runs through a crowded stretch; a leg does where any
+    segment it covers does."""
     nodes = _nodes((pose[0], pose[1]), waypoints, target, min_leg)
     if len(nodes) == 2:
         return []
+    hot = crowded or []
     legs: list[RouteLeg] = []
     began = coming = pose[2]  # the way the current leg began, and the way the route comes in
     for a, b in pairwise(nodes):
@@ -159,12 +207,15 @@ def route_legs(
             # the corner's own turn; a straight corner may still end a run of gentle bends
             sector = _sector(heading - coming) or _sector(heading - began)
         coming = heading
+        through = any(hot[a.index : b.index])
         if legs and sector == 0:
             leg = legs[-1]
             leg.length += length
             leg.passed += ([a.landmark] if a.landmark else []) + a.passed
+            leg.crowded = leg.crowded or through
             continue
-        legs.append(RouteLeg(sector, length, a.landmark if legs else "", list(a.passed)))
+        turned_at = a.landmark if legs else ""
+        legs.append(RouteLeg(sector, length, turned_at, list(a.passed), through))
         began = heading
     return legs
 
@@ -185,7 +236,9 @@ def describe_legs(
     clauses: list[str] = []
     for leg in legs:
         distance = distances.phrase(leg.length)
-        passed = join_list(_unique([wording.landmark(x).passed for x in leg.passed]), True)
+        said = _unique([wording.landmark(x).passed for x in leg.passed])
+        said += [wording.crowded] if leg.crowded and wording.crowded else []
+        passed = join_list(said, True)
         if leg.sector == 0:
             clauses.append(_words(wording.straight_on.format(distance=distance), passed))
             continue
@@ -209,16 +262,24 @@ def _sentence(
     distances: PhraseTable,
     planner: str,
     alternative: bool,
+    crowded: bool,
 ) -> str:
+    """The route's sentence; `crowded`: the way (direct or not) runs through a crowded
+    stretch."""
     template = wording.alternative if alternative else wording.ours
     direct = wording.alternative_direct if alternative else wording.ours_direct
     assert template is not None and direct is not None
     if not legs:
-        return direct
+        direct_crowded = (
+            wording.alternative_direct_crowded if alternative else wording.ours_direct_crowded
+        )
+        return direct_crowded if crowded and direct_crowded is not None else direct
     return template.format(steps=describe_legs(legs, wording, distances, planner))
 
 
-def _leg_stats(legs: list[RouteLeg]) -> list[dict[str, Any]]:
+def _leg_stats(legs: list[RouteLeg], crowd: bool) -> list[dict[str, Any]]:
+    """The legs as numbers; with `crowd` (the plan records crowded stretches) each says
+    whether it runs through one (a plan without them gets the statistics it always had)."""
     return [
         {
             "turn": leg.sector,
@@ -226,6 +287,7 @@ def _leg_stats(legs: list[RouteLeg]) -> list[dict[str, Any]]:
             "landmark": leg.turn_landmark,
             "passed": list(leg.passed),
         }
+        | ({"crowded": leg.crowded} if crowd else {})
         for leg in legs
     ]
 
@@ -262,18 +324,19 @@ def route_answer(
     """
     plan, pose, target = _required(record)
     remaining = plan.waypoints[plan.current :]
-    legs = route_legs(pose, remaining, target, wording.min_leg, wording.first_leg_from_heading)
-    ours = _sentence(legs, wording, distances, plan.planner, alternative=False)
-    stats: dict[str, Any] = {"legs": _leg_stats(legs)}
+    hot = crowded_segments(pose, remaining, target, plan.crowded, plan.current)
+    from_heading = wording.first_leg_from_heading
+    legs = route_legs(pose, remaining, target, wording.min_leg, from_heading, hot)
+    ours = _sentence(legs, wording, distances, plan.planner, False, any(hot))
+    stats: dict[str, Any] = {"legs": _leg_stats(legs, bool(plan.crowded))}
+    if plan.crowded:
+        stats["crowded"] = any(hot)
     theirs = None
     if wording.alternative is not None and plan.alternative is not None:
-        other = route_legs(
-            pose,
-            plan.alternative_waypoints,
-            target,
-            wording.min_leg,
-            wording.first_leg_from_heading,
-        )
-        theirs = _sentence(other, wording, distances, plan.alternative, alternative=True)
-        stats["alternative_legs"] = _leg_stats(other)
+        waypoints = plan.alternative_waypoints
+        crowd = plan.alternative_crowded
+        hot = crowded_segments(pose, waypoints, target, crowd, 0)
+        other = route_legs(pose, waypoints, target, wording.min_leg, from_heading, hot)
+        theirs = _sentence(other, wording, distances, plan.alternative, True, any(hot))
+        stats["alternative_legs"] = _leg_stats(other, bool(crowd))
     return ours, theirs, stats

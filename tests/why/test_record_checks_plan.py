@@ -30,6 +30,8 @@ def valid_plan() -> dict[str, Any]:
         "alternative_costs": {"distance": 7.0, "trails": 9.0},
         "alternative_length": 7.0,
         "alternative_waypoints": [[0.0, 6.0, ""]],
+        "crowded": [[2, 4.0, 6.5, 4.0, 7.5, 1.5]],
+        "alternative_crowded": [[0, 0.0, 2.0, 0.0, 4.0, 2.0]],
         "replanned": True,
         "reason": "new_target",
         "planning_ms": 12.5,
@@ -60,6 +62,7 @@ def test_a_valid_plan_passes() -> None:
     decoded = decode_record_json(json.dumps(record(valid_plan())))
     assert validate_record(decoded, PAPER) == "tier3"
     assert decoded.plan is not None and decoded.plan.waypoints[0].landmark == "doorway"
+    assert decoded.plan.crowded[0].leg == 2 and decoded.plan.crowded[0].density == 1.5
     # current may point past the last waypoint: the plan heads for the target itself.
     assert (
         validate_record(
@@ -102,6 +105,17 @@ def _set(path: str, value: Any) -> dict[str, Any]:
         ("alternative_length", math.nan, "plan.alternative_length"),
         ("alternative_waypoints", [[math.inf, 0.0]], "plan.alternative_waypoints[0].x"),
         ("planning_ms", -1.0, "plan.planning_ms"),
+        # A crowded stretch lies on a leg of its route: 0 ... len(waypoints).
+        ("crowded", [[3, 4.0, 6.5, 4.0, 7.5, 1.5]], "plan.crowded[0].leg"),
+        ("crowded", [[-1, 4.0, 6.5, 4.0, 7.5, 1.5]], "plan.crowded[0].leg"),
+        ("crowded", [[2, 4.0, math.nan, 4.0, 7.5, 1.5]], "plan.crowded[0].y0"),
+        ("crowded", [[2, 4.0, 6.5, 4.0, 7.5, -0.5]], "plan.crowded[0].density"),
+        ("alternative_crowded", [[2, 0.0, 2.0, 0.0, 4.0, 2.0]], "plan.alternative_crowded[0].leg"),
+        (
+            "alternative_crowded",
+            [[0, 0.0, 2.0, math.inf, 4.0, 2.0]],
+            "plan.alternative_crowded[0].x1",
+        ),
     ],
 )
 def test_a_bad_plan_names_its_field(path: str, value: Any, field: str) -> None:

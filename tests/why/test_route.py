@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
+import msgspec
 import pytest
 
+from common.records import CrowdedStretch
 from common.validation import RecordError
 from services.why.profile import WhyProfile, load_profile
 from services.why.replies import answer, answer_text
@@ -211,6 +214,181 @@ def test_what_a_route_needs(fields: dict[str, Any], code: str, field: str) -> No
         answer(decision(**values), PAPER, "route", None)
     assert (caught.value.code, caught.value.field) == (code, field)
     assert caught.value.message.startswith(f"{field}: decision 42 ")
+
+
+# ----------------------------------------------------------------------------- crowded stretches
+
+
+def crowded(leg: int, start: tuple[float, float], end: tuple[float, float]) -> CrowdedStretch:
+    """A stretch on `leg` the crowd model held crowded (2 people a look) when planned."""
+    return CrowdedStretch(leg, *start, *end, density=2.0)
+
+
+def test_the_issues_example_crowded_after_the_doorway() -> None:
+    # The leg from the doorway (waypoint 0) to the target is leg 1.
+    stretch = crowded(1, (10, 1), (10, 3))
+    assert route([(10, 0, "doorway")], (10, 4), pose=(0, 0, 0.1), crowded=[stretch]) == (
+        "We will go straight about 10 meters, turn left through the doorway, then go about "
+        "4 meters through a crowded stretch to reach our target."
+    )
+
+
+def test_a_crowded_first_leg_after_the_landmarks_it_passes() -> None:
+    assert route([(10, 0, "doorway")], (10, 4), crowded=[crowded(0, (4, 0), (6, 0))]) == (
+        "We will go straight about 10 meters through a crowded stretch, turn left through the "
+        "doorway, then go about 4 meters to reach our target."
+    )
+    # Legs merged straight on: a doorway passed, and the crowd on the leg after it.
+    stretch = crowded(1, (5, 0.1), (7, 0.3))
+    assert route([(4, 0, "doorway"), (9, 0.5)], (9, 6), crowded=[stretch]) == (
+        "We will go straight about 10 meters through the doorway and through a crowded "
+        "stretch, turn left, then go about 5 meters to reach our target."
+    )
+
+
+def test_every_crowded_leg_is_said_once() -> None:
+    stretches = [
+        crowded(0, (2, 0), (3, 0)),
+        crowded(0, (4, 0), (5, 0)),
+        crowded(3, (12, 7), (12, 6)),
+    ]
+    assert route([(6, 0, "corner"), (6, 8, "doorway"), (12, 8)], (12, 5), crowded=stretches) == (
+        "We will go straight about 6 meters through a crowded stretch, turn left at the corner, "
+        "go about 8 meters, turn right through the doorway, go about 6 meters, turn right, then "
+        "go about 3 meters through a crowded stretch to reach our target."
+    )
+
+
+def test_a_crowded_stretch_on_a_folded_leg_is_on_the_leg_it_folds_into() -> None:
+    # The robot is at the doorway already (0.3 m away): the leg from it, leg 1, is the first.
+    stretch = crowded(1, (2, 0), (4, 0))
+    assert route([(0.3, 0.1, "doorway"), (6, 0)], (6, 5), crowded=[stretch]) == (
+        "We will go straight about 6 meters through the doorway and through a crowded "
+        "stretch, turn left, then go about 5 meters to reach our target."
+    )
+
+
+def test_a_crowded_stretch_behind_the_robot_is_not_said() -> None:
+    # On the leg the robot is on, but passed: it ends 4 m before the doorway, the robot 3 m.
+    passed = crowded(0, (4, 0), (6, 0))
+    assert route([(10, 0, "doorway")], (10, 4), pose=(7, 0, 0), crowded=[passed]) == (
+        "We will go straight about 3 meters, turn left through the doorway, then go about "
+        "4 meters to reach our target."
+    )
+    # Still ahead on it: the robot stands in it.
+    assert route([(10, 0, "doorway")], (10, 4), pose=(5, 0, 0), crowded=[passed]) == (
+        "We will go straight about 5 meters through a crowded stretch, turn left through the "
+        "doorway, then go about 4 meters to reach our target."
+    )
+    # On a leg before the waypoint pursued.
+    earlier = crowded(0, (-2, 0), (-1, 0))
+    assert route(
+        [(-3, 0, "corner"), (10, 0, "doorway")], (10, 4), current=1, crowded=[earlier]
+    ) == (
+        "We will go straight about 10 meters, turn left through the doorway, then go about "
+        "4 meters to reach our target."
+    )
+
+
+def test_the_direct_way_through_a_crowded_stretch() -> None:
+    assert route([], (10, 0), crowded=[crowded(0, (4, 0), (6, 0))]) == (
+        "We will go directly to our target through a crowded stretch."
+    )
+    # The stretch is behind the robot.
+    assert route([], (10, 0), pose=(7, 0, 0), crowded=[crowded(0, (4, 0), (6, 0))]) == (
+        "We will go directly to our target."
+    )
+
+
+#: Routes of the tests above: waypoints, target, pose.
+ROUTES: list[tuple[list[Point], tuple[float, float], tuple[float, float, float]]] = [
+    ([(10, 0, "doorway")], (10, 4), (0, 0, 0.1)),
+    ([], (10, 0), (0, 0, 0)),
+    ([(6, 0, "corner"), (6, 8, "doorway"), (12, 8)], (12, 5), (0, 0, 0)),
+    ([(4, 0, "doorway"), (9, 0.5)], (9, 6), (0, 0, 0)),
+    ([(-5, 0)], (-5, 6), (0, 0, 0)),
+]
+
+
+@pytest.mark.parametrize(("waypoints", "target", "pose"), ROUTES)
+def test_a_route_without_crowd_data_reads_exactly_as_before(
+    waypoints: list[Point], target: tuple[float, float], pose: tuple[float, float, float]
+) -> None:
+    before = route_answer(
+        decision(plan(waypoints=waypoints), pose=pose, target=target),
+        PAPER.route,
+        PAPER.distances,
+    )
+    empty = plan(waypoints=waypoints, crowded=[], alternative_crowded=[])
+    assert route_answer(
+        decision(empty, pose=pose, target=target), PAPER.route, PAPER.distances
+    ) == (before)
+    assert "crowded" not in json.dumps(before[2])
+    assert "crowded" not in before[0]
+
+
+def test_the_route_statistics_with_a_crowded_stretch() -> None:
+    followed = plan(waypoints=[(10, 0, "doorway")], crowded=[crowded(1, (10, 1), (10, 3))])
+    explained, _ = answer(decision(followed, target=(10, 4)), PAPER, "route", None)
+    assert explained.stats == {
+        "legs": [
+            {"turn": 0, "length": 10.0, "landmark": "", "passed": [], "crowded": False},
+            {"turn": 2, "length": 4.0, "landmark": "doorway", "passed": [], "crowded": True},
+        ],
+        "crowded": True,
+    }
+
+
+def test_a_profile_without_crowd_words_says_no_crowd() -> None:
+    # semaforr-2021 has no `crowded` phrase: its route and alternative read as the original's.
+    followed = plan(
+        waypoints=[(10, 0, "doorway")],
+        alternative="distance",
+        alternative_waypoints=[(0, 4)],
+        crowded=[crowded(1, (10, 1), (10, 3))],
+        alternative_crowded=[crowded(0, (0, 1), (0, 3))],
+    )
+    ours, theirs, _ = route_answer(
+        decision(followed, pose=(0, 0, math.pi), target=(10, 4)), ORIGINAL.route, ORIGINAL.distances
+    )
+    assert ours == (
+        "We will go straight about 10 meters, turn left, and go straight about 4 meters to "
+        "reach our target."
+    )
+    assert theirs == (
+        "We could go straight about 4 meters, turn right, and go straight about 10 meters to "
+        "reach our target."
+    )
+
+
+def test_the_alternatives_crowded_stretch_where_a_profile_words_it() -> None:
+    words = msgspec.structs.replace(
+        ORIGINAL.route,
+        crowded="through a crowded stretch",
+        alternative_direct_crowded="We could go directly to our target through a crowd.",
+    )
+    followed = plan(
+        waypoints=[(10, 0, "doorway")],
+        alternative="distance",
+        alternative_waypoints=[(0, 4)],
+        alternative_crowded=[crowded(1, (2, 4), (5, 4))],
+    )
+    ours, theirs, stats = route_answer(
+        decision(followed, pose=(0, 0, math.pi), target=(10, 4)), words, ORIGINAL.distances
+    )
+    assert ours == (
+        "We will go straight about 10 meters, turn left, and go straight about 4 meters to "
+        "reach our target."
+    )
+    assert theirs == (
+        "We could go straight about 4 meters, turn right, and go straight about 10 meters "
+        "through a crowded stretch to reach our target."
+    )
+    assert [leg["crowded"] for leg in stats["alternative_legs"]] == [False, True]
+    direct = plan(alternative="distance", alternative_crowded=[crowded(0, (1, 1), (2, 2))])
+    assert route_answer(decision(direct, target=(5, 5)), words, ORIGINAL.distances)[1] == (
+        "We could go directly to our target through a crowd."
+    )
 
 
 # ----------------------------------------------------------------------------- semaforr-2021
