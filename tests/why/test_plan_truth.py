@@ -1,20 +1,28 @@
 """A plan's reasons say only what its record and the learned model hold: the planners that
 prefer what the model knows (places, trails, traffic) are cited only where the plan's known
-shares show the way goes through more of it. Checked word for word on hand-made plans, and on
-a fresh run's first plans, made by the real controller over the real simulator."""
+shares show the way goes through more of it; the route warns of a crowded stretch only where
+the plan records one. Checked word for word on hand-made plans, on a fresh run's first plans,
+made by the real controller over the real simulator, and on tier 2's plan with a crowd model."""
 
 from __future__ import annotations
 
-from common.records import DecisionRecord, SensorState, TaskEvent
+import numpy as np
+
+from common.people import CrowdModel
+from common.records import DecisionRecord, Plan, SensorState, TaskEvent
 from services.controller.cycle import DecisionCycle
 from services.controller.drive import Hooks, drive
 from services.controller.mission import Mission
 from services.controller.profile import load_controller_profile
+from services.controller.tier1 import Geometry
+from services.controller.tier2.tier_two import Measures, TierTwo
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import default_world
 from services.spatial_model.keeper import ModelKeeper
 from services.why.profile import load_profile
 from services.why.replies import answer
+from tests.controller.scenes import scan_in
+from tests.controller.test_tier2_planning import l_corridor, look_around
 from tests.why.plans import contrast, decision
 
 PAPER = load_profile("paper")
@@ -113,3 +121,47 @@ def _learn(keeper: ModelKeeper, events: list[TaskEvent], state: SensorState) -> 
     for event in events:
         keeper.observe_event(event)
     return state
+
+
+def _l_corridor_plan(crowd: CrowdModel | None) -> Plan:
+    """The social tier 2's plan from (1, 1) round the corner of an L corridor to (9, 9), with
+    `crowd` set on its planner as the cycle sets it."""
+    social = load_controller_profile("social")
+    assert social.tier2 is not None
+    body = Measures(social.robot_radius, social.corridor_half_width, social.target_radius)
+    t2 = TierTwo(social.tier2, body, Geometry.of(social), np.random.default_rng(0))
+    t2.planner.crowd = crowd
+    walls = l_corridor()
+    look_around(t2, walls, 1.0, 1.0)
+    made = t2.guide(scan_in(walls, 1.0, 1.0, 0.0), (9.0, 9.0), None, 0, [], mandated=True).plan
+    assert made is not None
+    return made
+
+
+def test_the_route_warns_of_the_crowd_the_plan_was_made_with() -> None:
+    """Tier 2 plans with a crowd model in which the corridor's far leg (x 8 ... 10, y 6 ... 8)
+    holds 3 people a look: the route says that leg goes through a crowded stretch; without
+    the model the same route is worded as before."""
+    density = [0.0] * 25
+    density[3 * 5 + 4] = 3.0
+    crowd = CrowdModel(
+        origin_x=0.0,
+        origin_y=0.0,
+        cell=2.0,
+        width=5,
+        height=5,
+        observations=5,
+        density=density,
+        exposures=[5.0] * 25,
+    )
+    for model, said in (
+        (crowd, " through a crowded stretch"),
+        (None, ""),
+    ):
+        made = _l_corridor_plan(model)
+        record = decision(made, pose=(1.0, 1.0, 0.0), target=(9.0, 9.0))
+        _, answers = answer(record, PAPER, "route", None)
+        assert answers.route == (
+            "We will go straight about 8 meters, turn left at the corner, then go about "
+            f"8 meters{said} to reach our target."
+        )
