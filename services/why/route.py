@@ -112,8 +112,8 @@ class _Node:
     x: float
     y: float
     landmark: str = ""
-    #: Its place among the route's points (robot, waypoints, target): the legs of the
-    #: original route from here to the next node are those it covers.
+    #: Its place among the way's points (0 the robot, then the waypoints, the target last):
+    #: the leg from node a to node b covers the way's segments a.index ... b.index - 1.
     index: int = 0
     #: Landmarks of folded-away waypoints, passed on the leg that leaves this node.
     passed: list[str] = field(default_factory=list)
