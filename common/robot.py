@@ -3,6 +3,7 @@ whether it is the simulator in this process or the sim service over Zenoh."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Protocol
 
 from common.actions import Action
@@ -21,8 +22,9 @@ class Robot(Protocol):
         """Put it at `pose` (None: the world's start); what it senses there."""
         ...
 
-    def act(self, action: Action) -> ActResult:
-        """Carry out one action; how it went and what it senses after."""
+    def act(self, action: Action, meanwhile: Callable[[], None] | None = None) -> ActResult:
+        """Carry out one action; how it went and what it senses after. `meanwhile` is called
+        once, when the action is under way (a remote robot: while it carries it out)."""
         ...
 
     def sense(self) -> SensorState:

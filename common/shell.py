@@ -399,18 +399,25 @@ class Shell:
                 self._cancels.discard(token)
 
     def get(
-        self, selector: str, *, payload: bytes | None = None, timeout: float = 10.0
+        self,
+        selector: str,
+        *,
+        payload: bytes | None = None,
+        timeout: float = 10.0,
+        meanwhile: Callable[[], None] | None = None,
     ) -> list[zenoh.Reply]:
-        """Every reply to a query; cut short (Stopped) when the service is asked to stop."""
+        """Every reply to a query; cut short (Stopped) when the service is asked to stop.
+        `meanwhile` runs once the query is sent, before the replies are awaited."""
         if self.stop.is_set():
             raise Stopped
         try:
             with self._cancellable() as cancel:
-                replies = list(
-                    self.session.get(
-                        selector, payload=payload, timeout=timeout, cancellation_token=cancel
-                    )
+                pending = self.session.get(
+                    selector, payload=payload, timeout=timeout, cancellation_token=cancel
                 )
+                if meanwhile is not None:
+                    meanwhile()
+                replies = list(pending)
         except zenoh.ZError:
             if self.stop.is_set():  # cancelled because the service is stopping
                 raise Stopped from None

@@ -5,6 +5,7 @@ is back (a fresh simulator is first put back where the decision was made)."""
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 
 import msgspec
 
@@ -30,8 +31,11 @@ class SimClient:
         self._laser: LaserGeometry | None = None
         self._last: SensorState | None = None
 
-    def _get(self, key: str, payload: bytes | None = None) -> bytes:
-        for reply in self.shell.get(key, payload=payload, timeout=self.timeout):
+    def _get(
+        self, key: str, payload: bytes | None = None, meanwhile: Callable[[], None] | None = None
+    ) -> bytes:
+        replies = self.shell.get(key, payload=payload, timeout=self.timeout, meanwhile=meanwhile)
+        for reply in replies:
             if reply.ok is not None:
                 return reply.ok.payload.to_bytes()
             if reply.err is not None:
@@ -72,15 +76,16 @@ class SimClient:
         assert isinstance(data, dict)
         return data
 
-    def act(self, action: Action) -> ActResult:
-        """Carry out `action`; if the simulator is gone, pause until it is back, put the robot
-        back where the decision was made if it came back fresh, and try again."""
+    def act(self, action: Action, meanwhile: Callable[[], None] | None = None) -> ActResult:
+        """Carry out `action` (`meanwhile` called once the request is sent); if the simulator
+        is gone, pause until it is back, put the robot back where the decision was made if it
+        came back fresh, and try again."""
         before = self._last
         while True:
             try:
-                result = msgspec.msgpack.decode(
-                    self._get(self.keys.sim_act, msgspec.msgpack.encode(action)), type=ActResult
-                )
+                data = self._get(self.keys.sim_act, msgspec.msgpack.encode(action), meanwhile)
+                meanwhile = None  # called once, whatever happens after
+                result = msgspec.msgpack.decode(data, type=ActResult)
                 self._last = result.state
                 return result
             except SimGone:

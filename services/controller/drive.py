@@ -8,6 +8,7 @@ import threading
 from collections.abc import Callable
 from contextlib import nullcontext
 from dataclasses import dataclass, field
+from functools import partial
 
 from common.actions import parse_action
 from common.records import ActResult, DecisionRecord, SensorState, TaskEvent
@@ -28,8 +29,11 @@ class Hooks:
     events: Callable[[list[TaskEvent], SensorState], SensorState] = _no_events
     #: A target was reached: wait for what it teaches before the next decision.
     reached: Callable[[], None] = lambda: None
-    #: Every decision's record, before its action is carried out.
+    #: Every decision's record, before its action is carried out (kept: logged).
     decided: Callable[[DecisionRecord], None] = lambda record: None
+    #: Every decision's record again, once its action is under way (told: published), so
+    #: that telling others does not delay the action it records.
+    told: Callable[[DecisionRecord], None] = lambda record: None
     #: Every action's outcome.
     acted: Callable[[ActResult], None] = lambda result: None
     #: Whether to stop before the next decision.
@@ -53,8 +57,9 @@ def drive(robot: Robot, mission: Mission, state: SensorState, hooks: Hooks) -> S
         with guard:
             step = mission.decide(state)
         assert step.record is not None and step.action is not None
-        hooks.decided(step.record)
-        result = robot.act(parse_action(step.action))
+        record = step.record
+        hooks.decided(record)
+        result = robot.act(parse_action(step.action), meanwhile=partial(hooks.told, record))
         with guard:
             mission.acted(result.collided)
         hooks.acted(result)

@@ -139,6 +139,7 @@ def serve(shell: Shell, args: argparse.Namespace, profile: ControllerProfile) ->
         events=out.events,
         reached=feed.await_next,
         decided=out.decided,
+        told=out.told,
         stopped=shell.stop.is_set,
         lock=lock,
     )
@@ -193,6 +194,8 @@ class Publishing:
         self.targets = targets
         self._decisions = shell.publisher(shell.keys.controller_decision)
         self._tasks = shell.publisher(shell.keys.controller_task)
+        #: The MessagePack of the record last logged, until it is published.
+        self._told = b""
 
     def events(self, happened: list[TaskEvent], now: SensorState) -> SensorState:
         for event in happened:
@@ -203,7 +206,13 @@ class Publishing:
         return now
 
     def decided(self, record: DecisionRecord) -> None:
-        self._decisions.put(self.log.append_decision(record))
+        self._told = self.log.append_decision(record)
+
+    def told(self, record: DecisionRecord) -> None:
+        """The record just logged, published while its action is under way."""
+        payload, self._told = self._told, b""
+        if payload:
+            self._decisions.put(payload)
 
     def keep_grid(self) -> None:
         grid = self.queries.grid()

@@ -13,6 +13,7 @@ simulator is exactly what it was.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,8 +124,11 @@ class Simulator:
         self._state = self._sense()
         return self._state
 
-    def act(self, action: Action) -> ActResult:
-        """Execute one action; an action the action set does not have moves nothing."""
+    def act(self, action: Action, meanwhile: Callable[[], None] | None = None) -> ActResult:
+        """Execute one action; an action the action set does not have moves nothing.
+        `meanwhile` (the Robot contract) is called first: in-process nothing overlaps."""
+        if meanwhile is not None:
+            meanwhile()
         magnitude = self._magnitude(action)
         motion = self._execute(action, magnitude)
         self.time += motion.duration

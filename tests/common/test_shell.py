@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from common.requests import Reply, Request
 from common.shell import Shell, Stopped
 from common.zenoh_conf import ZenohOptions
 from services.ops.launch import router
@@ -81,3 +82,31 @@ def test_queries_begun_while_stopping_all_end_as_stopped(endpoint: str) -> None:
             for thread in threads:
                 thread.join(10)
         assert all(isinstance(e, Stopped) for e in outcome), outcome
+
+
+def test_meanwhile_runs_while_the_query_is_in_flight(endpoint: str) -> None:
+    """The controller publishes a decision while the simulator carries out its action: the
+    queryable here answers only once `meanwhile` has run, so a get that awaited its replies
+    first would time out instead."""
+    options = ZenohOptions(router=endpoint, robot="shell-test")
+    with (
+        Shell("asker", options, handle_signals=False) as asker,
+        Shell("server", options, handle_signals=False) as server,
+    ):
+        told = threading.Event()
+
+        def handler(request: Request) -> Reply:
+            told.wait(5.0)
+            return Reply(b"told" if told.is_set() else b"not told", "application/octet-stream")
+
+        server.serve(server.keys.full("sim/act"), handler)
+        key = asker.keys.full("sim/act")
+        answers: list[bytes] = []
+        deadline = time.monotonic() + 20
+        while not answers:  # asked again until the router knows the queryable
+            assert time.monotonic() < deadline, "the queryable never answered"
+            told.clear()
+            for reply in asker.get(key, timeout=10.0, meanwhile=told.set):
+                if reply.ok is not None:
+                    answers.append(reply.ok.payload.to_bytes())
+    assert answers == [b"told"]
