@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from common.actions import action_set
 from common.records import Door, Marker, Region, RegionExit, SpatialModel, Trail
@@ -16,6 +18,7 @@ from services.controller.advisors.spatial import (
     Trailer,
     Unlikely,
     sees_segment,
+    segments_seen,
 )
 from services.controller.advisors.spatial import Exit as ExitAdvisor
 from services.controller.situation import Situation, expected_positions
@@ -179,6 +182,35 @@ def test_sees_segment() -> None:
     scan = scan_in(WALLS, 10.0, 5.0, 0.0)
     assert sees_segment(scan, (15.0, 4.0), (15.0, 6.0))
     assert not sees_segment(scan, (5.0, 4.0), (5.0, 6.0))  # behind the robot
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.floats(1.0, 19.0),
+    st.floats(1.0, 9.0),
+    st.floats(-math.pi, math.pi),
+    st.lists(st.tuples(st.floats(-5.0, 25.0), st.floats(-5.0, 15.0)), min_size=1, max_size=40),
+)
+def test_segments_seen_answers_as_sees_segment_does_for_each(
+    x: float, y: float, theta: float, points: list[tuple[float, float]]
+) -> None:
+    """The Trailer's one pass over a trail gives every segment the answer sees_segment gives
+    it (the paper profile's decisions rest on it: exactly, not nearly)."""
+    scan = scan_in(WALLS, x, y, theta)
+    polyline = np.array(points, dtype=np.float64).reshape(-1, 2)
+    expected = [sees_segment(scan, points[i], points[i + 1]) for i in range(len(points) - 1)]
+    assert segments_seen(scan, polyline).tolist() == expected
+
+
+def test_segments_seen_in_pieces_of_a_long_trail() -> None:
+    """A trail longer than the pass holds at once is judged in pieces, the same."""
+    scan = scan_in(WALLS, 10.0, 5.0, 0.0)
+    xs = np.linspace(2.0, 18.0, 700)
+    polyline = np.column_stack([xs, 5.0 + 3.0 * np.sin(xs)])
+    points = [(float(a), float(b)) for a, b in polyline]
+    expected = [sees_segment(scan, points[i], points[i + 1]) for i in range(len(points) - 1)]
+    assert segments_seen(scan, polyline).tolist() == expected
+    assert any(expected) and not all(expected)
 
 
 def test_no_model_no_comment() -> None:

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from common.records import LaserGeometry, Marker
 from services.controller.advisors.base import Advisor, FloatArray
@@ -152,6 +153,31 @@ def sees_segment(scan: Scan, a: tuple[float, float], b: tuple[float, float]) -> 
     return bool(((np.abs(denom) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)).any())
 
 
+#: Segments judged at once by `segments_seen` (bounds its arrays: this many x the beams).
+_SEGMENTS_AT_ONCE = 256
+
+
+def segments_seen(scan: Scan, points: FloatArray) -> npt.NDArray[np.bool_]:
+    """`sees_segment` for every segment of a polyline (points: N x 2) in one pass over the
+    beams: the same arithmetic element by element, so the same answers, without a Python
+    loop over the segments (the Trailer asks it of every trail every decision until one
+    qualifies)."""
+    ex, ey = scan.endpoints
+    rx, ry = (ex - scan.x)[None, :], (ey - scan.y)[None, :]
+    seen = np.zeros(max(len(points) - 1, 0), dtype=bool)
+    for lo in range(0, len(seen), _SEGMENTS_AT_ONCE):
+        a = points[lo : lo + _SEGMENTS_AT_ONCE + 1]
+        sx, sy = (a[1:, 0] - a[:-1, 0])[:, None], (a[1:, 1] - a[:-1, 1])[:, None]
+        qx, qy = (a[:-1, 0] - scan.x)[:, None], (a[:-1, 1] - scan.y)[:, None]
+        denom = rx * sy - ry * sx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (qx * sy - qy * sx) / denom
+            u = (qx * ry - qy * rx) / denom
+        crossed = (np.abs(denom) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+        seen[lo : lo + len(a) - 1] = crossed.any(axis=1)
+    return seen
+
+
 @dataclass
 class Trailer:
     """Follow a remembered trail toward the target: -|p - m*|, m* its furthest visible marker.
@@ -190,10 +216,10 @@ class Trailer:
             j = self._first_seeing(index, t, s.target)
             if j < 0:
                 continue
-            points = [(m.x, m.y) for m in trail.markers]
-            for i in range(len(points) - 1):
-                if sees_segment(s.scan, points[i], points[i + 1]):
-                    self._chosen = (t, j > i)  # the last qualifying trail and segment win
+            points = np.array([(m.x, m.y) for m in trail.markers], dtype=np.float64)
+            seen = np.flatnonzero(segments_seen(s.scan, points.reshape(-1, 2)))
+            if len(seen):
+                self._chosen = (t, j > int(seen[-1]))  # the last qualifying trail and segment win
 
     def values(self, s: Situation) -> FloatArray | None:
         index = _index(s)
