@@ -22,6 +22,7 @@ bin="$root/.venv/bin"
 # but .venv (numba's compiled kernels: services/__init__.py, the same place as setup.sh's).
 cache="$root/.venv/cache"
 export RUFF_CACHE_DIR="$cache/ruff" MYPY_CACHE_DIR="$cache/mypy" PYTHONPYCACHEPREFIX="$cache/pycache"
+export HYPOTHESIS_STORAGE_DIRECTORY="$cache/whynav-tests/hypothesis-home"
 status=0
 echo "== ruff check"; "$bin/ruff" check . || status=1
 echo "== ruff format --check"; "$bin/ruff" format --check . || status=1
