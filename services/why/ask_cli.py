@@ -12,7 +12,7 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from common.exit_codes import FAILED, INTERRUPTED, NO_ROUTER, NO_SERVICE, OK, USAGE
+from common.exit_codes import FAILED, INTERRUPTED, OK, USAGE
 from common.keys import Keys
 from common.records import (
     MAX_FREE_TEXT,
@@ -22,11 +22,11 @@ from common.records import (
     canonical_question,
 )
 from common.records import QUESTIONS as RECORD_QUESTIONS
-from common.shell import Inbox, NoRouter, no_router_message, open_client
+from common.shell import Inbox
 from common.units import angle, finite, place
 from common.validation import error_message, field_of
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
-from services.why.asking import Asker, AskFailed
+from services.why.asking import Asker, AskFailed, reach_why
 from services.why.printed import answer_lines
 from services.why.profile import PROFILES
 from services.why.saying import Sayer
@@ -251,27 +251,16 @@ def main(args: argparse.Namespace) -> int:
         return USAGE
     keys = Keys(args.robot)
     try:
-        session = open_client(options.config(), options.router, logs="error")
-    except NoRouter:
-        print(f"whynav ask: {no_router_message(options.router)}", file=sys.stderr)
-        return NO_ROUTER
-    try:
-        asker = Asker(session, keys, args.timeout)
-        if not asker.why_is_there():
-            print(
-                f"whynav ask: the Why service is not running (no {keys.alive('why')} at "
-                f"{options.router}); start everything with deploy/up.sh, or check --robot",
-                file=sys.stderr,
-            )
-            return NO_SERVICE
-        if args.follow:
-            return _follow(session, keys, asked.question, args.json)
-        query = selector(args, keys, asked.question, asked.alternative)
-        return _ask(asker, query, request, asked.question, args)
+        with reach_why(options, keys, args.timeout) as asker:
+            if args.follow:
+                return _follow(asker.session, keys, asked.question, args.json)
+            query = selector(args, keys, asked.question, asked.alternative)
+            return _ask(asker, query, request, asked.question, args)
+    except AskFailed as failed:
+        print(f"whynav ask: {failed}", file=sys.stderr)
+        return failed.code
     except KeyboardInterrupt:
         return INTERRUPTED
-    finally:
-        session.close()
 
 
 def _ask(

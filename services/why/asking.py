@@ -4,15 +4,18 @@ over a client session, and its reply, or a line saying why there is none."""
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import msgspec
 import zenoh
 
-from common.exit_codes import FAILED, TIMEOUT
+from common.exit_codes import FAILED, NO_ROUTER, NO_SERVICE, TIMEOUT
 from common.keys import Keys
 from common.records import ErrorReply, ExplainRequest, Explanation
-from common.shell import timed_out
+from common.shell import NoRouter, no_router_message, open_client, timed_out
+from common.zenoh_conf import ZenohOptions
 
 #: A reply is waited for this much longer than the service's own deadline (a what-if goes on
 #: to the controller and the simulator).
@@ -98,3 +101,25 @@ class Asker:
     def ask_in_words(self, request: ExplainRequest) -> Answer:
         """A question in free words (`request.text`), sent as a JSON payload."""
         return self.ask(self.keys.why_explain, msgspec.json.encode(request))
+
+
+@contextmanager
+def reach_why(options: ZenohOptions, keys: Keys, timeout: float) -> Iterator[Asker]:
+    """An Asker over a client session that is closed on leaving; AskFailed (NO_ROUTER or
+    NO_SERVICE) when there is no router or no Why service behind it, so that every command
+    asking Why says the same thing when it cannot."""
+    try:
+        session = open_client(options.config(), options.router, logs="error")
+    except NoRouter:
+        raise AskFailed(no_router_message(options.router), NO_ROUTER) from None
+    try:
+        asker = Asker(session, keys, timeout)
+        if not asker.why_is_there():
+            raise AskFailed(
+                f"the Why service is not running (no {keys.alive('why')} at "
+                f"{options.router}); start everything with deploy/up.sh, or check --robot",
+                NO_SERVICE,
+            )
+        yield asker
+    finally:
+        session.close()

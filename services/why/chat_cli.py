@@ -17,14 +17,14 @@ from types import ModuleType
 import msgspec
 import zenoh
 
-from common.exit_codes import INTERRUPTED, NO_ROUTER, NO_SERVICE, OK, USAGE
+from common.exit_codes import INTERRUPTED, OK, USAGE
 from common.keys import Keys
 from common.records import ExplainRequest, Explanation
-from common.shell import Inbox, NoRouter, no_router_message, open_client
+from common.shell import Inbox
 from common.units import finite
 from common.zenoh_conf import ZenohOptions, add_zenoh_arguments
 from services.why.ask_cli import add_speech_arguments
-from services.why.asking import Asker, AskFailed
+from services.why.asking import Asker, AskFailed, reach_why
 from services.why.chat_lines import YOU, failure_line, followed_lines, reply_lines
 from services.why.profile import PROFILES
 from services.why.saying import Sayer, SpeechQueue
@@ -197,26 +197,16 @@ def main(args: argparse.Namespace) -> int:
         return USAGE
     sayer.check()
     try:
-        session = open_client(options.config(), options.router, logs="error")
-    except NoRouter:
-        print(f"whynav chat: {no_router_message(options.router)}", file=sys.stderr)
-        return NO_ROUTER
-    try:
-        asker = Asker(session, keys, args.timeout)
-        if not asker.why_is_there():
+        with reach_why(options, keys, args.timeout) as asker:
             print(
-                f"whynav chat: the Why service is not running (no {keys.alive('why')} at "
-                f"{options.router}); start everything with deploy/up.sh, or check --robot",
-                file=sys.stderr,
+                f"Talking with {keys.robot} at {options.router}: ask in your own words; "
+                "Ctrl-D leaves.",
+                flush=True,
             )
-            return NO_SERVICE
-        print(
-            f"Talking with {keys.robot} at {options.router}: ask in your own words; Ctrl-D leaves.",
-            flush=True,
-        )
-        return converse(asker, args, screen, sayer)
+            return converse(asker, args, screen, sayer)
+    except AskFailed as failed:
+        print(f"whynav chat: {failed}", file=sys.stderr)
+        return failed.code
     except KeyboardInterrupt:
         print(file=sys.stderr)
         return INTERRUPTED
-    finally:
-        session.close()
