@@ -10,13 +10,12 @@ for JSON, and times are `{sec, nsec}`.
 from __future__ import annotations
 
 import math
-import tomllib
 from functools import cache
-from importlib import resources
 from typing import Any, Final
 
 import msgspec
 
+from common.data_files import shipped_toml
 from common.records import DecisionRecord, Explanation, LaserGeometry, TaskEvent
 
 Message = dict[str, Any]
@@ -64,8 +63,7 @@ class Scene(msgspec.Struct, frozen=True):
 
 @cache
 def load_scene() -> Scene:
-    text = resources.files("services.log_export").joinpath("scene.toml").read_text("utf-8")
-    return msgspec.convert(tomllib.loads(text), Scene)
+    return shipped_toml("services.log_export", "scene.toml", Scene)
 
 
 def timestamp(ns: int) -> Message:

@@ -3,11 +3,11 @@
 
 from __future__ import annotations
 
-import tomllib
 from functools import cache
-from importlib import resources
 
 import msgspec
+
+from common.data_files import shipped_toml
 
 
 class CrowdParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -79,5 +79,4 @@ class PeopleParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
 @cache
 def people_params() -> PeopleParams:
     """The shipped parameters (read once)."""
-    text = resources.files("services.sim.people").joinpath("people.toml").read_text("utf-8")
-    return msgspec.convert(tomllib.loads(text), PeopleParams)
+    return shipped_toml("services.sim.people", "people.toml", PeopleParams)

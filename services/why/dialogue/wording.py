@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from functools import cache
-from importlib import resources
 
 import msgspec
+
+from common.data_files import decode_toml, shipped_toml
 
 
 class _Strict(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -73,14 +73,10 @@ class DialogueWording(_Strict, frozen=True):
 
 def parse_dialogue(text: str) -> DialogueWording:
     """The wording from the file's text; ValueError naming the key at fault."""
-    try:
-        return msgspec.convert(tomllib.loads(text), DialogueWording)
-    except msgspec.ValidationError as e:
-        raise ValueError(f"dialogue.toml: {e}") from None
+    return decode_toml(text, DialogueWording, "dialogue.toml")
 
 
 @cache
 def dialogue_wording() -> DialogueWording:
     """The shipped wording."""
-    text = resources.files("services.why.dialogue").joinpath("dialogue.toml").read_text("utf-8")
-    return parse_dialogue(text)
+    return shipped_toml("services.why.dialogue", "dialogue.toml", DialogueWording)

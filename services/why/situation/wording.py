@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from functools import cache
-from importlib import resources
 
 import msgspec
 
+from common.data_files import decode_toml, shipped_toml
 from services.why.phrase_table import PhraseTable
 
 
@@ -131,14 +130,10 @@ class Wording(_Strict, frozen=True):
 
 def parse_wording(text: str) -> Wording:
     """The wording from the file's text; ValueError naming the key at fault."""
-    try:
-        return msgspec.convert(tomllib.loads(text), Wording)
-    except msgspec.ValidationError as e:
-        raise ValueError(f"situation phrases: {e}") from None
+    return decode_toml(text, Wording, "phrases.toml")
 
 
 @cache
 def wording() -> Wording:
     """The shipped phrases."""
-    text = resources.files("services.why.situation").joinpath("phrases.toml").read_text("utf-8")
-    return parse_wording(text)
+    return shipped_toml("services.why.situation", "phrases.toml", Wording)

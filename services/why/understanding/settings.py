@@ -3,12 +3,13 @@ a typo in a key is an error naming it, not a rule silently missing."""
 
 from __future__ import annotations
 
-import tomllib
 from functools import cache
 from importlib import resources
 from typing import Literal
 
 import msgspec
+
+from common.data_files import decode_toml
 
 
 class _Strict(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -107,10 +108,7 @@ def data_text(name: str) -> str:
 
 def parse_settings(text: str) -> Settings:
     """The settings from the file's text; ValueError naming the key at fault."""
-    try:
-        return msgspec.convert(tomllib.loads(text), Settings)
-    except msgspec.ValidationError as e:
-        raise ValueError(f"understanding.toml: {e}") from None
+    return decode_toml(text, Settings, "understanding.toml")
 
 
 @cache
