@@ -195,6 +195,10 @@ class Plan(Part):
     #: "no_progress" or "budget".
     replanned: bool = False
     reason: str = ""
+    #: Tier 2 holds this plan: it retraces one made earlier for this target with a different
+    #: one between (the plans alternated), so until a seen wall blocks it (or a while passes)
+    #: neither the budget nor a lack of progress replans. Carried by every decision following it.
+    committed: bool = False
     #: Time spent planning at this decision (0 when it only followed the plan).
     planning_ms: float = 0.0
     #: On a replanning decision, every candidate route put to (or kept from) the vote.

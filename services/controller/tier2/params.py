@@ -203,6 +203,39 @@ class ReplanParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     explore_for: Count = 40
 
 
+class ClosedParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Memory of the ways found closed for one target (tier2/closed.py): where a seen wall
+    blocked the route, the unseen floor around costs more for the rest of the target."""
+
+    #: Added per metre through never seen cells near a place found closed (0: no memory).
+    cost: NonNegative = 4.0
+    #: The penalised radius around each closed place: `radius` for the first, `growth` more
+    #: for every further one, at most `max_radius` (m).
+    radius: Positive = 4.0
+    growth: NonNegative = 1.0
+    max_radius: Positive = 10.0
+    #: The most closed places kept per target (0: none).
+    max_points: Count = 64
+    #: A blocked route's place counts as closed only when the route planned instead keeps
+    #: farther than this from it (nearer, the wall only moved the route over) (m).
+    away: Positive = 2.0
+
+
+class OscillationParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    """Plans that alternate (tier2/oscillation.py): a new plan for the target essentially
+    the same as one made `lag` plans or more before, with a different one between."""
+
+    #: How many of the target's last plans are compared with a new one (0: never detect).
+    memory: Count = 4
+    #: Two routes are essentially the same when every point of each is within this of the
+    #: other (a symmetric Hausdorff distance over points every `step` m) (m).
+    same_within: Positive = 1.5
+    step: Positive = 0.5
+    #: After an alternation, the plan is kept for this many decisions: no budget or
+    #: no-progress replan, only a seen wall across it replans.
+    commit_for: Count = 150
+
+
 class Tier2Params(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     grid: GridParams = GridParams()
     cost: CostParams = CostParams()
@@ -211,6 +244,8 @@ class Tier2Params(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     route: RouteParams = RouteParams()
     follow: FollowParams = FollowParams()
     replan: ReplanParams = ReplanParams()
+    closed: ClosedParams = ClosedParams()
+    oscillation: OscillationParams = OscillationParams()
 
 
 def parse_tier2(data: Any) -> Tier2Params:

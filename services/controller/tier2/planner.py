@@ -14,6 +14,7 @@ import numpy as np
 from common.people import CrowdModel
 from common.records import Plan, PlanCandidate, Waypoint
 from services.controller.tier2 import crowd_planners
+from services.controller.tier2.closed import ClosedWays
 from services.controller.tier2.grid import GridMap
 from services.controller.tier2.maps import ModelMaps, add_discs, base_cost, model_maps, open_around
 from services.controller.tier2.params import Tier2Params
@@ -72,9 +73,11 @@ class Planner:
         index: ModelIndex | None,
         reason: str,
         strikes: list[Point],
+        closed: ClosedWays | None = None,
     ) -> Planned | None:
         """A plan from `here` to `target` (None: no way is known there, or no goal off the
-        walls within reach of it); `strikes` are places earlier plans got stuck at."""
+        walls within reach of it); `strikes` are places earlier plans got stuck at, `closed`
+        the places this target's routes were found closed at."""
         began = time.perf_counter()
         grid.ensure(
             min(here[0], target[0]),
@@ -98,6 +101,8 @@ class Planner:
             replan = self.params.replan
             points = np.array(strikes, dtype=np.float64)
             add_discs(base, grid, points, replan.strike_radius, replan.strike_cost)
+        if closed is not None:
+            closed.penalise(base, grid)
         fields = objective_fields(self._model_maps(grid, index), self.params.vote.planners)
         fields |= crowd_planners.fields(self.crowd, grid, self.params.vote.planners, here, goal)
         request = Problem(grid, here, goal, base, fields, lethal, self.params, self.searcher, index)

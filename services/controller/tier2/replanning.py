@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+from services.controller.tier2.closed import blocking_point
 from services.controller.tier2.follower import Follower
 from services.controller.tier2.grid import GridMap
 from services.controller.tier2.params import ReplanParams
@@ -32,6 +33,8 @@ class Replanning:
         self.drive = drive
         self.lethal = lethal
         self.strikes: list[Point] = []
+        #: Where the last "blocked" reason found the route closed (None: no such reason).
+        self.closed_at: Point | None = None
         self.new_target()
 
     def new_target(self) -> None:
@@ -56,6 +59,7 @@ class Replanning:
     def reason(self, here: Point, target: Point, follower: Follower, grid: GridMap) -> str:
         """Why this decision must plan ("" when it need not)."""
         r = self.params
+        self.closed_at = None
         if self._target != target:
             return "new_target"
         if self._explored:
@@ -140,6 +144,7 @@ class Replanning:
             else:
                 clear = grid.clear(a, b, self.drive)
             if not clear:
+                self.closed_at = blocking_point(grid, a, b, self.drive)
                 return True
             if travelled > horizon:
                 break

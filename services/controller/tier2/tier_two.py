@@ -18,8 +18,10 @@ from common.records import Plan
 from services.controller.enforcer import Enforcer
 from services.controller.perception import Scan
 from services.controller.tier1 import Geometry
+from services.controller.tier2.closed import ClosedWays
 from services.controller.tier2.follower import Follower
 from services.controller.tier2.grid import GridMap, from_walls, grid_around
+from services.controller.tier2.oscillation import Oscillation
 from services.controller.tier2.params import Tier2Params
 from services.controller.tier2.planner import Planner, Reach
 from services.controller.tier2.replanning import Replanning
@@ -78,6 +80,8 @@ class TierTwo:
             self.grid = from_walls(params.grid, cost.cost_radius, walls)
         self.follower = Follower(params.follow, self.lethal)
         self.replanning = Replanning(params.replan, body.drive, self.lethal)
+        self.closed = ClosedWays(params.closed)
+        self.oscillation = Oscillation(params.oscillation)
         self.planner = Planner(params, Reach(self.lethal, body.radius, body.target_radius), rng)
         self.enforcer = Enforcer(geometry, params.follow)
         self._template: Plan | None = None
@@ -86,6 +90,8 @@ class TierTwo:
         """A task begins: no route, no plan, the Enforcer's memory gone."""
         self.follower.follow(None)
         self.replanning.new_target()
+        self.closed.new_target()
+        self.oscillation.new_target()
         self.enforcer.reset()
         self._template = None
 
@@ -132,7 +138,7 @@ class TierTwo:
         follower, replanning = self.follower, self.replanning
         if replanning.exploring():
             return self._alone(target, timings, began)
-        reason = replanning.reason(here, target, follower, grid)
+        reason = self._reason(here, target)
         planning_ms = 0.0
         stuck = reason == "no_progress" and follower.route is not None
         if stuck and replanning.no_progress(here, follower):
@@ -143,6 +149,8 @@ class TierTwo:
             self._plan(here, target, model, reason)
             planning_ms = (time.perf_counter() - started) * 1e3
             timings["planning_ms"] = planning_ms
+            if replanning.closed_at is not None and follower.route is not None:
+                self.closed.judge(replanning.closed_at, follower.route.points)
         else:
             replanning.followed()
         if follower.route is not None:
@@ -163,6 +171,19 @@ class TierTwo:
         timings["tier2_ms"] = (time.perf_counter() - began) * 1e3
         return Guidance(goal, plan, timings, mandate, point)
 
+    def _reason(self, here: Point, target: Point) -> str:
+        """The replanning reason, but while the plans alternated and tier 2 holds the one it
+        committed to, only a seen wall across it (or a new target) replans."""
+        assert self.grid is not None
+        held = self.oscillation
+        held.tick()
+        reason = self.replanning.reason(here, target, self.follower, self.grid)
+        if held.holding and reason in ("budget", "no_progress"):
+            return ""
+        if reason:
+            held.release()
+        return reason
+
     def _alone(self, target: Point, timings: dict[str, float], began: float) -> Guidance:
         """Tier 3 goes on its own toward the target: no plan at this decision."""
         timings["tier2_ms"] = (time.perf_counter() - began) * 1e3
@@ -174,10 +195,12 @@ class TierTwo:
         self.follower.follow(None)
         self._template = None
         strikes = self.replanning.strikes
-        planned = self.planner.plan(self.grid, here, target, model, reason, strikes)
+        planned = self.planner.plan(self.grid, here, target, model, reason, strikes, self.closed)
         if planned is not None:
             self.follower.follow(planned.route)
             self._template = planned.plan
+            if self.oscillation.planned(planned.route.points):
+                self._template = msgspec.structs.replace(planned.plan, committed=True)
 
     def _record(self, here: Point, reason: str, planning_ms: float) -> Plan | None:
         """This decision's Plan: the plan made now, or the one followed, where it stands."""
