@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import msgspec
 import numpy as np
 
 from services.controller.profile import load_controller_profile
@@ -44,6 +45,12 @@ def test_places_near_one_already_kept_add_nothing_and_the_oldest_go() -> None:
     assert c.radius == 3.5  # 2 + 1 + 1 = 4, at most 3.5
     c.new_target()
     assert c.points == [] and c.radius == 0.0
+    late = ClosedWays(msgspec.structs.replace(PARAMS, after=2))
+    late.close((1.0, 1.0))
+    late.close((3.0, 1.0))
+    assert late.radius == 0.0  # two doors found closed: ordinary exploring
+    late.close((5.0, 1.0))
+    assert late.radius == 2.0
 
 
 def test_a_route_moved_over_is_not_closed_one_that_keeps_away_is() -> None:

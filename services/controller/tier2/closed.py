@@ -54,14 +54,15 @@ class ClosedWays:
 
     @property
     def radius(self) -> float:
-        """How far around each closed place the unseen floor is penalised (m)."""
+        """How far around each closed place the unseen floor is penalised (m; 0 until
+        `after` places were found closed)."""
         p = self.params
-        n = len(self.points)
-        return 0.0 if n == 0 else min(p.radius + p.growth * (n - 1), p.max_radius)
+        n = len(self.points) - p.after
+        return 0.0 if n <= 0 else min(p.radius + p.growth * (n - 1), p.max_radius)
 
     def penalise(self, base: CostArray, grid: GridMap) -> None:
         """Add `cost` per metre to the unblocked, never seen cells near any closed place."""
-        if not self.points or self.params.cost == 0:
+        if self.radius == 0 or self.params.cost == 0:
             return
         pts = np.array(self.points, dtype=np.float64)
         _add_unseen_discs(

@@ -214,6 +214,10 @@ class ClosedParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     radius: Positive = 4.0
     growth: NonNegative = 1.0
     max_radius: Positive = 10.0
+    #: The first `after` closed places of a target earn nothing (the radius counts from the
+    #: next): a door or two found closed may be ordinary exploring. 2 measured no better on
+    #: hunter-10 shuffled (path / shortest median 1.35 against 1.45, p90 4.36 against 4.10).
+    after: Count = 0
     #: The most closed places kept per target (0: none).
     max_points: Count = 64
     #: A blocked route's place counts as closed only when the route planned instead keeps
