@@ -125,9 +125,9 @@ def test_the_model_advisors_read_the_cell_of_each_expected_position() -> None:
     s = scene((9.0, 9.0, 0.0, 0.0), crowd=m)
     assert CrowdAvoid().values(s) == pytest.approx([-0.5, -2.0, -1.0])
     assert RiskAvoid().values(s) == pytest.approx([-0.1, -0.0, -0.3])
-    assert FindTheCrowd().values(s) == pytest.approx([1 / 3, 1 / 2, 1.0])
-    assert FindTheRisk().values(s) == pytest.approx([1 / math.sqrt(5), 1.0, 1 / math.sqrt(2)])
-    assert FindTheFlow().values(s) == pytest.approx([1.0, 0.25, 0.5])
+    assert FindTheCrowd.values(s) == pytest.approx([1 / 3, 1 / 2, 1.0])
+    assert FindTheRisk.values(s) == pytest.approx([1 / math.sqrt(5), 1.0, 1 / math.sqrt(2)])
+    assert FindTheFlow.values(s) == pytest.approx([1.0, 0.25, 0.5])
     unlearned = CrowdModel(origin_x=-1.0, origin_y=-1.0, cell=2.0, width=2, height=2)
     assert CrowdAvoid().values(scene((9.0, 9.0, 0.0, 0.0), crowd=unlearned)) is None
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -341,46 +341,29 @@ def _uncertain(evidence: FloatArray) -> FloatArray:
 
 
 @dataclass(frozen=True)
-class FindTheCrowd:
-    """Detect where the crowd is: prefer cells seen least (1 / sqrt(1 + exposures))."""
+class FindTheModel:
+    """The model-seeking Advisors, one procedure over three of the model's per-cell counts:
+    prefer the expected positions in cells whose count is lowest (1 / sqrt(1 + count), an
+    unseen cell counting as 0). FindTheCrowd detects where the crowd is (cells seen least:
+    `exposures`), FindTheRisk where it is risky (cells the robot has visited least:
+    `visits`), FindTheFlow which direction the crowd is moving (cells where the fewest
+    people have been seen walking: `seen`)."""
 
-    name: str = "FindTheCrowd"
+    name: str
+    array: Literal["exposures", "visits", "seen"]
     turns_only: bool = False
 
     def values(self, s: CrowdSituation) -> FloatArray | None:
         model = _model(s)
         if model is None:
             return None
-        return _uncertain(_read(model, model.exposures, _cells(s, model), math.inf))
+        counts: list[float] = getattr(model, self.array)
+        return _uncertain(_read(model, counts, _cells(s, model), math.inf))
 
 
-@dataclass(frozen=True)
-class FindTheRisk:
-    """Detect where it is risky: prefer cells the robot has visited least."""
-
-    name: str = "FindTheRisk"
-    turns_only: bool = False
-
-    def values(self, s: CrowdSituation) -> FloatArray | None:
-        model = _model(s)
-        if model is None:
-            return None
-        return _uncertain(_read(model, model.visits, _cells(s, model), math.inf))
-
-
-@dataclass(frozen=True)
-class FindTheFlow:
-    """Detect which direction the crowd is moving: prefer cells where the fewest people
-    have been seen walking."""
-
-    name: str = "FindTheFlow"
-    turns_only: bool = False
-
-    def values(self, s: CrowdSituation) -> FloatArray | None:
-        model = _model(s)
-        if model is None:
-            return None
-        return _uncertain(_read(model, model.seen, _cells(s, model), math.inf))
+FindTheCrowd = FindTheModel("FindTheCrowd", "exposures")
+FindTheRisk = FindTheModel("FindTheRisk", "visits")
+FindTheFlow = FindTheModel("FindTheFlow", "seen")
 
 
 CROWD = {
@@ -394,8 +377,8 @@ CROWD = {
         CrowdAvoid(),
         RiskAvoid(),
         FlowAvoid(),
-        FindTheCrowd(),
-        FindTheRisk(),
-        FindTheFlow(),
+        FindTheCrowd,
+        FindTheRisk,
+        FindTheFlow,
     )
 }
