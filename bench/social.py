@@ -12,7 +12,10 @@ at most 10% longer (summed over the legs both reached).
 Writes JSON, report.md and a plot per scenario of the paths over a heat map of where people
 walked. The shared scenarios are read from ../shared (or $WHYNAV_SHARED) and imported into
 a temporary folder; a missing one is skipped, named.
-Run: `.venv/bin/python -m bench.social [--targets N] [--seeds 1 2] [--out bench/results/social]`.
+Each scenario runs with every seed (default 1, 2 and 3) and is summed up over them
+(bench/social_summary.py). Long: run it niced, in the background; `--only` and `--targets`
+make it shorter.
+Run: `.venv/bin/python -m bench.social [--targets N] [--seeds 1 2 3] [--only NAME ...]`.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from bench.results import write_results
+from bench.social_summary import GOALS, compare, over_seeds, seed_goals
 from common.records import Pose
 from services.controller.offline import SocialRun, navigate_among_people
 from services.sim.body import Body
@@ -61,14 +65,6 @@ SHARED = Path(
 )
 PROFILES = ("plan", "social")
 HEAT_CELL = 0.5
-GOALS = {
-    "reached_pct_min": 95.0,
-    "collisions_robot_on_person": 0,
-    "collisions_wall": 0,
-    "personal_space_reduction_pct_min": 30.0,
-    "path_longer_pct_max": 10.0,
-}
-
 Scenario = tuple[str, World, PeopleSpec | None, list[tuple[float, float]]]
 
 
@@ -129,47 +125,6 @@ def measure(run: SocialRun, world: World) -> dict[str, Any]:
         "simulated_s": run.samples[-1].time if run.samples else 0.0,
         "social": social(run.samples, world.walls),
         "legs": legs,
-    }
-
-
-def compare(plan: dict[str, Any], soc: dict[str, Any]) -> dict[str, Any]:
-    """social against plan: the goals' figures."""
-    both = [
-        (a["social"], b["social"])
-        for a, b in zip(plan["legs"], soc["legs"], strict=False)
-        if a["outcome"] == b["outcome"] == "reached" and a["social"] and b["social"]
-    ]
-    plan_len = sum(a["path_length_m"] for a, _ in both)
-    soc_len = sum(b["path_length_m"] for _, b in both)
-    p, s = plan["social"] or {}, soc["social"] or {}
-    pp, sp = p.get("personal_space_time_pct"), s.get("personal_space_time_pct")
-    pi, si = p.get("intimate_space_time_pct"), s.get("intimate_space_time_pct")
-    close_p = (pp or 0.0) + (pi or 0.0)
-    close_s = (sp or 0.0) + (si or 0.0)
-    return {
-        "legs_both_reached": len(both),
-        "path_longer_pct": 100.0 * (soc_len / plan_len - 1.0) if plan_len > 0 else None,
-        "personal_space_reduction_pct": 100.0 * (1.0 - sp / pp) if pp else None,
-        "intimate_or_personal_reduction_pct": (
-            100.0 * (1.0 - close_s / close_p) if close_p else None
-        ),
-        "time_longer_pct": (
-            100.0 * (soc["simulated_s"] / plan["simulated_s"] - 1.0)
-            if plan["simulated_s"]
-            else None
-        ),
-    }
-
-
-def goals_met(soc: dict[str, Any], vs: dict[str, Any]) -> dict[str, bool | None]:
-    s = soc["social"] or {}
-    reduction, longer = vs["personal_space_reduction_pct"], vs["path_longer_pct"]
-    return {
-        "reached": soc["reached_pct"] >= GOALS["reached_pct_min"],
-        "no_robot_on_person": s.get("collisions_robot_on_person", 0) == 0,
-        "no_wall_contact": s.get("collisions_wall", 0) == 0,
-        "personal_space": None if reduction is None else reduction >= 30.0,
-        "path_length": None if longer is None else longer <= 10.0,
     }
 
 
@@ -263,7 +218,7 @@ def cusum_moved_crowd(seed: int = 1) -> dict[str, Any]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--targets", type=int, default=12, help="targets per scenario")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[1])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--only", nargs="*", help="scenario names to run")
     parser.add_argument("--out", default="bench/results/social")
     args = parser.parse_args()
@@ -274,6 +229,8 @@ def main() -> int:
         "python": platform.python_version(),
         "cpus": os.cpu_count(),
         "goals": GOALS,
+        "seeds": args.seeds,
+        "targets": args.targets,
         "scenarios": {},
     }
     with tempfile.TemporaryDirectory():
@@ -307,7 +264,7 @@ def main() -> int:
                     flush=True,
                 )
             vs = compare(runs["plan"], runs["social"])
-            met = goals_met(runs["social"], vs)
+            met = seed_goals(runs["social"], vs)
             print(f"  social vs plan: {vs}; goals {met}", flush=True)
             entry["runs"][str(seed)] = {**runs, "social_vs_plan": vs, "goals_met": met}
             if grid is not None:
@@ -320,7 +277,15 @@ def main() -> int:
                     f"{name} (seed {seed}): plan (blue) and social (green) over where people "
                     "walked",
                 )
+        pairs = [(r["plan"], r["social"]) for r in entry["runs"].values()]
+        entry["over_seeds"] = over_seeds(pairs)
+        print(
+            f"  over seeds {args.seeds}: {entry['over_seeds']['social_vs_plan_pooled']}; "
+            f"goals {entry['over_seeds']['goals_met']}",
+            flush=True,
+        )
         results["scenarios"][name] = entry
+        write_results(out / "social.json", results)  # a long run keeps what it has so far
     print("CUSUM and a crowd that moved ...", flush=True)
     results["cusum_moved_crowd"] = cusum_moved_crowd()
     print(f"  {results['cusum_moved_crowd']}", flush=True)
@@ -332,6 +297,53 @@ def main() -> int:
 
 def _f(value: Any, fmt: str = ".1f") -> str:
     return "-" if value is None else format(value, fmt)
+
+
+def over_seeds_md(results: dict[str, Any]) -> list[str]:
+    """The table of each scenario over its seeds (collisions summed, medians otherwise) and
+    the goals judged on the pooled figures."""
+    seeds = ", ".join(str(k) for k in results.get("seeds", []))
+    lines = [
+        f"## Over the seeds ({seeds})",
+        "",
+        "Targets reached and collisions summed over the seeds; the other measures are medians "
+        "of the seeds' runs. Social against plan pooled: personal-space time as the mean over "
+        "the seeds of each profile's share, paths summed over every leg both reached.",
+        "",
+        "| scenario | profile | reached | robot-on-person | walls | min dist (m) | intimate % | "
+        "personal % | not moving % | path (m) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    goals: list[str] = []
+    for name, entry in results["scenarios"].items():
+        agg = entry.get("over_seeds")
+        if agg is None:
+            continue
+        for profile in PROFILES:
+            a = agg[profile]
+            lines.append(
+                f"| {name} | {profile} | {a['reached']}/{a['total']} | "
+                f"{a['collisions_robot_on_person']} | {a['collisions_wall']} | "
+                f"{_f(a['min_distance_to_person_m_median'], '.2f')} | "
+                f"{_f(a['intimate_space_time_pct_median'])} | "
+                f"{_f(a['personal_space_time_pct_median'])} | "
+                f"{_f(a['time_not_moving_pct_median'])} | {_f(a['path_length_m_median'], '.0f')} |"
+            )
+        pooled, median = agg["social_vs_plan_pooled"], agg["social_vs_plan_median"]
+        goals.append(
+            f"- **{name}**: personal-space time {_f(pooled['personal_space_reduction_pct'])}% "
+            f"less than plan (seeds' median {_f(median['personal_space_reduction_pct'])}%), "
+            f"intimate {_f(pooled['intimate_space_reduction_pct'])}% less; paths "
+            f"{_f(pooled['path_longer_pct'])}% longer over {pooled['legs_both_reached']} legs "
+            f"(median {_f(median['path_longer_pct'])}%); reached "
+            f"{_f(agg['social']['reached_pct'])}%. Goals: "
+            + ", ".join(
+                f"{k} {'met' if v else 'missed' if v is False else 'n/a'}"
+                for k, v in agg["goals_met"].items()
+            )
+            + "."
+        )
+    return [*lines, "", *goals]
 
 
 def report_md(results: dict[str, Any]) -> str:
@@ -381,7 +393,7 @@ def report_md(results: dict[str, Any]) -> str:
                 + "."
             )
     c = results.get("cusum_moved_crowd", {})
-    lines += ["", "## In words", "", *words, ""]
+    lines += ["", *over_seeds_md(results), "", "## In words", "", *words, ""]
     if c:
         seen = c["observations_to_notice"]
         lines += [
