@@ -299,6 +299,17 @@ def _f(value: Any, fmt: str = ".1f") -> str:
     return "-" if value is None else format(value, fmt)
 
 
+def _by(pct: float | None, up: str, down: str) -> str:
+    """A change in words: "12.5% less", never "-12.5% more"."""
+    if pct is None:
+        return "-"
+    return f"{abs(pct):.1f}% {up if pct >= 0 else down}"
+
+
+def _observations(count: int | None, watched: int) -> str:
+    return f"after {count} observations" if count is not None else f"not within {watched}"
+
+
 def over_seeds_md(results: dict[str, Any]) -> list[str]:
     """The table of each scenario over its seeds (collisions summed, medians otherwise) and
     the goals judged on the pooled figures."""
@@ -331,11 +342,13 @@ def over_seeds_md(results: dict[str, Any]) -> list[str]:
             )
         pooled, median = agg["social_vs_plan_pooled"], agg["social_vs_plan_median"]
         goals.append(
-            f"- **{name}**: personal-space time {_f(pooled['personal_space_reduction_pct'])}% "
-            f"less than plan (seeds' median {_f(median['personal_space_reduction_pct'])}%), "
-            f"intimate {_f(pooled['intimate_space_reduction_pct'])}% less; paths "
-            f"{_f(pooled['path_longer_pct'])}% longer over {pooled['legs_both_reached']} legs "
-            f"(median {_f(median['path_longer_pct'])}%); reached "
+            f"- **{name}**: personal-space time "
+            f"{_by(pooled['personal_space_reduction_pct'], 'less', 'more')} than plan (seeds' "
+            f"median {_by(median['personal_space_reduction_pct'], 'less', 'more')}), intimate "
+            f"{_by(pooled['intimate_space_reduction_pct'], 'less', 'more')}; paths "
+            f"{_by(pooled['path_longer_pct'], 'longer', 'shorter')} over "
+            f"{pooled['legs_both_reached']} legs (median "
+            f"{_by(median['path_longer_pct'], 'longer', 'shorter')}); reached "
             f"{_f(agg['social']['reached_pct'])}%. Goals: "
             + ", ".join(
                 f"{k} {'met' if v else 'missed' if v is False else 'n/a'}"
@@ -383,9 +396,10 @@ def report_md(results: dict[str, Any]) -> str:
                 f"into it "
                 f"{soc.get('collisions_person_on_robot')} times) and a wall "
                 f"{soc.get('collisions_wall')} times; it had someone in its personal space "
-                f"{_f(vs['personal_space_reduction_pct'])}% less of the time than plan, on "
-                f"paths {_f(vs['path_longer_pct'])}% longer over the {vs['legs_both_reached']} "
-                f"legs both reached, taking {_f(vs['time_longer_pct'])}% longer. Goals: "
+                f"{_by(vs['personal_space_reduction_pct'], 'less', 'more')} of the time than "
+                f"plan, on paths {_by(vs['path_longer_pct'], 'longer', 'shorter')} over the "
+                f"{vs['legs_both_reached']} legs both reached, taking "
+                f"{_by(vs['time_longer_pct'], 'longer', 'less time')}. Goals: "
                 + ", ".join(
                     f"{k} {'met' if v else 'missed' if v is False else 'n/a'}"
                     for k, v in met.items()
@@ -403,10 +417,10 @@ def report_md(results: dict[str, Any]) -> str:
             f"the robot, standing in between, learned once a second from its detector. After "
             f"they arrived (the detector then saw {c['seen_there_per_look']:.1f} of them a look "
             f"there, the nearest hiding the others), the CUSUM model noticed the change in the "
-            f"cells they now stand in, its density there reaching half that, after "
-            f"{seen.get('cusum')} observations; plain counts, diluted by the empty looks "
-            f"before, reached it after {seen.get('counts')} (None: not within "
-            f"{c['observed_after_arrival']} observations).",
+            "cells they now stand in, its density there reaching half that, "
+            f"{_observations(seen.get('cusum'), c['observed_after_arrival'])}; plain "
+            "counts, diluted by the empty looks before, reached it "
+            f"{_observations(seen.get('counts'), c['observed_after_arrival'])}.",
             "",
         ]
     lines += [
