@@ -37,47 +37,124 @@ def crossing(a: Point, b: Point, region: Region) -> Point:
     return (cx + r * ox / norm, cy + r * oy / norm)
 
 
-def _members(regions: list[Region], trace: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
-    """For each trace point, the first region strictly containing it, or -1."""
-    if not regions or len(trace) == 0:
-        return np.full(len(trace), -1)
-    centres = np.array([(g.x, g.y) for g in regions])
-    radii = np.array([g.r for g in regions])
-    d = np.hypot(trace[:, None, 0] - centres[None, :, 0], trace[:, None, 1] - centres[None, :, 1])
-    inside = d < radii[None, :]
-    first = np.argmax(inside, axis=1)
-    return np.where(inside.any(axis=1), first, -1)
+#: The side of the grid cells `members` files regions under (m): it sets how many regions a
+#: point is compared with, never which one it is found in.
+MEMBER_CELL = 1.0
 
 
-def _add_exit(region: Region, point: Point, to: int, merge: float) -> None:
-    for e in region.exits:
-        if e.to == to and math.hypot(e.x - point[0], e.y - point[1]) < merge:
-            return  # the same way out, seen again (and exact duplicates)
-    region.exits.append(RegionExit(float(point[0]), float(point[1]), int(to)))
+class RegionGrid:
+    """Regions filed by grid cell, so that the region of a point is found among the few whose
+    bounding box, widened by a cell, covers its cell, not among every region of a model that
+    grows with every target. Built once for all the traces of a learning step."""
+
+    def __init__(self, regions: list[Region]) -> None:
+        self.centres = np.array([(g.x, g.y) for g in regions], dtype=np.float64).reshape(-1, 2)
+        self.radii = np.array([g.r for g in regions], dtype=np.float64)
+        lo = np.floor((self.centres - self.radii[:, None]) / MEMBER_CELL).astype(np.int64) - 1
+        hi = np.floor((self.centres + self.radii[:, None]) / MEMBER_CELL).astype(np.int64) + 1
+        self._origin = lo.min(axis=0) if len(lo) else np.zeros(2, dtype=np.int64)
+        self._size = (hi.max(axis=0) - self._origin + 1) if len(hi) else np.zeros(2, np.int64)
+        keys: list[npt.NDArray[np.int64]] = []
+        owners: list[npt.NDArray[np.int64]] = []
+        for i in range(len(regions)):
+            xs = np.arange(lo[i, 0], hi[i, 0] + 1) - self._origin[0]
+            ys = np.arange(lo[i, 1], hi[i, 1] + 1) - self._origin[1]
+            keys.append((xs[:, None] * self._size[1] + ys[None, :]).ravel())
+            owners.append(np.full(len(xs) * len(ys), i, dtype=np.int64))
+        key = np.concatenate(keys) if keys else np.zeros(0, dtype=np.int64)
+        owner = np.concatenate(owners) if owners else np.zeros(0, dtype=np.int64)
+        order = np.lexsort((owner, key))  # by cell, then region: a cell's candidates in order
+        self._keys, self._owners = key[order], owner[order]
+
+    def members(self, trace: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
+        """For each trace point, the first region strictly containing it (|p - C| < r), or -1."""
+        out = np.full(len(trace), -1, dtype=np.int64)
+        if not len(self.radii) or len(trace) == 0:
+            return out
+        cells = np.floor(trace / MEMBER_CELL).astype(np.int64) - self._origin
+        on = ((cells >= 0) & (cells < self._size)).all(axis=1)  # off the grid: in no region
+        point_key = np.where(on, cells[:, 0] * self._size[1] + cells[:, 1], -1)
+        left = np.searchsorted(self._keys, point_key, side="left")
+        counts = np.searchsorted(self._keys, point_key, side="right") - left
+        point = np.repeat(np.arange(len(trace)), counts)
+        offsets = np.arange(len(point)) - np.repeat(np.cumsum(counts) - counts, counts)
+        region = self._owners[np.repeat(left, counts) + offsets]
+        centres = self.centres
+        d = np.hypot(trace[point, 0] - centres[region, 0], trace[point, 1] - centres[region, 1])
+        inside = d < self.radii[region]
+        found, first = np.unique(point[inside], return_index=True)
+        out[found] = region[inside][first]
+        return out
+
+
+def members(regions: list[Region], trace: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
+    """For each trace point, the first region strictly containing it (|p - C| < r), or -1."""
+    return RegionGrid(regions).members(trace)
+
+
+#: Crossings remembered at most by a `Crossings` (then it starts afresh).
+CROSSINGS_KEPT = 200_000
+
+
+class Crossings:
+    """`crossing`'s answers by their arguments: the traces never change and most regions
+    outlive a target, so relearning the exits after each target asks mostly the same ones."""
+
+    def __init__(self, kept: int = CROSSINGS_KEPT) -> None:
+        self.kept = kept
+        self._known: dict[tuple[float, ...], Point] = {}
+
+    def __call__(self, a: Point, b: Point, region: Region) -> Point:
+        key = (a[0], a[1], b[0], b[1], region.x, region.y, region.r)
+        found = self._known.get(key)
+        if found is None:
+            if len(self._known) >= self.kept:
+                self._known.clear()
+            found = self._known[key] = crossing(a, b, region)
+        return found
 
 
 def learn_exits(
-    regions: list[Region], traces: Sequence[npt.NDArray[np.float64]], merge: float
+    regions: list[Region],
+    traces: Sequence[npt.NDArray[np.float64]],
+    merge: float,
+    crossings: Crossings | None = None,
 ) -> None:
     """Clear every region's exits and relearn them from all traces (positions of each
-    task and markers of each trail), merging exits closer than `merge` m."""
+    task and markers of each trail), merging exits closer than `merge` m. A trace is walked
+    from one entry into a region to the next: where it stays inside one nothing happens
+    but the last place it stayed moving on."""
+    cross = crossings if crossings is not None else crossing
     for region in regions:
         region.exits = []
+    #: (region, to) -> its exits so far to that region: the only ones a new one may merge with
+    ways: dict[tuple[int, int], list[Point]] = {}
+
+    def add(region: int, point: Point, to: int) -> None:
+        kept = ways.setdefault((region, to), [])
+        if any(math.hypot(x - point[0], y - point[1]) < merge for x, y in kept):
+            return  # the same way out, seen again (and exact duplicates)
+        kept.append((float(point[0]), float(point[1])))
+        regions[region].exits.append(RegionExit(float(point[0]), float(point[1]), int(to)))
+
+    grid = RegionGrid(regions)
     for trace in traces:
-        members = _members(regions, trace)
-        begin_found = False
-        start = b = -1
-        current = -1
-        for j, cur in enumerate(members.tolist()):
-            previous, current = current, cur
-            if cur == -1:
+        inside = grid.members(trace)
+        stay = np.zeros(len(inside), dtype=bool)
+        stay[1:] = (inside[1:] != -1) & (inside[1:] == inside[:-1])
+        entries = np.flatnonzero((inside != -1) & ~stay).tolist()
+        # the last index up to each one at which the trace stayed in its region
+        stayed = np.maximum.accumulate(np.where(stay, np.arange(len(inside)), -1)).tolist()
+        at = inside.tolist()
+        points: list[Point] = [(p[0], p[1]) for p in trace.tolist()]
+        start = b = -1  # the region the trace is in, and the last place it was so
+        for j in entries:
+            cur = at[j]
+            if start == -1:
+                start, b = cur, j
                 continue
-            if cur == previous or not begin_found:
-                begin_found, start, b = True, cur, j
-                continue
-            if cur != start:
-                xb = crossing(tuple(trace[b]), tuple(trace[b + 1]), regions[start])
-                xc = crossing(tuple(trace[j - 1]), tuple(trace[j]), regions[cur])
-                _add_exit(regions[start], xb, cur, merge)
-                _add_exit(regions[cur], xc, start, merge)
-                begin_found, start, b = True, cur, j  # the region just entered is the new start
+            if cur != start:  # re-entering `start` after a gap changes nothing
+                b = max(b, stayed[j - 1])
+                add(start, cross(points[b], points[b + 1], regions[start]), cur)
+                add(cur, cross(points[j - 1], points[j], regions[cur]), start)
+                start, b = cur, j  # the region just entered is the new start

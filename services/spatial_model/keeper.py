@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from common.records import DecisionRecord, SpatialModel, TaskEvent
+from services.spatial_model.exits import Crossings
 from services.spatial_model.learner import learn
 from services.spatial_model.params import LearningParams, load_params
 from services.spatial_model.queries import ModelIndex
@@ -23,6 +24,8 @@ class ModelKeeper:
     model: SpatialModel = field(default_factory=SpatialModel)
     traces: list[np.ndarray] = field(default_factory=list)
     recorder: TaskRecorder = field(default_factory=TaskRecorder)
+    #: Relearning the exits after each target asks mostly the crossings it asked before.
+    crossings: Crossings = field(default_factory=Crossings, repr=False)
     _index: ModelIndex | None = field(default=None, repr=False)
 
     def observe_record(self, record: DecisionRecord) -> None:
@@ -39,7 +42,9 @@ class ModelKeeper:
         states = self.recorder.finish(event)
         if states is None or len(states) == 0:
             return False
-        self.model, self.traces = learn(self.model, self.traces, states, key, self.params)
+        self.model, self.traces = learn(
+            self.model, self.traces, states, key, self.params, self.crossings
+        )
         self._index = None
         log.info(
             "learned from target %d: revision %d, %d regions, %d trails",
