@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ from services.controller.advisors.spatial import (
     segments_seen,
 )
 from services.controller.advisors.spatial import Exit as ExitAdvisor
+from services.controller.perception import Scan
 from services.controller.situation import Situation, expected_positions
 from services.sim.laser import LaserSpec
 from services.spatial_model.queries import ModelIndex
@@ -217,3 +219,83 @@ def test_no_model_no_comment() -> None:
     empty = situation(SpatialModel())
     for advisor in (Access(), Convey(), Enter(), ExitAdvisor(), Trailer(), Unlikely()):
         assert advisor.values(empty) is None
+
+
+def _chosen_one_by_one(
+    s: Situation, model: SpatialModel, epsilon: float
+) -> tuple[int, bool] | None:
+    """The Trailer's choice the straightforward way: every trail, every marker, every segment
+    asked on its own."""
+    assert model.laser is not None
+    chosen = None
+    for t, trail in enumerate(model.trails):
+        first = next(
+            (
+                j
+                for j, m in enumerate(trail.markers)
+                if _marker_scan_of(m, model).can_see_point(*s.target, epsilon)
+            ),
+            -1,
+        )
+        if first < 0:
+            continue
+        points = [(m.x, m.y) for m in trail.markers]
+        seen = [i for i, (a, b) in enumerate(pairwise(points)) if sees_segment(s.scan, a, b)]
+        if seen:
+            chosen = (t, first > seen[-1])
+    return chosen
+
+
+def _marker_scan_of(m: Marker, model: SpatialModel) -> Scan:
+    assert model.laser is not None
+    laser = model.laser
+    ranges = np.asarray(m.ranges, dtype=np.float64)
+    return Scan(m.x, m.y, m.theta, ranges, laser.angle_min, laser.angle_increment, laser.range_max)
+
+
+_point = st.tuples(st.floats(1.0, 29.0), st.floats(1.0, 9.0))
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.lists(_point, min_size=1, max_size=8), min_size=1, max_size=6),
+    _point,
+    _point,
+    st.floats(-math.pi, math.pi),
+)
+def test_the_trailer_chooses_as_asking_every_trail_one_by_one_would(
+    trails: list[list[tuple[float, float]]],
+    target: tuple[float, float],
+    robot: tuple[float, float],
+    theta: float,
+) -> None:
+    """The trails seeing the target, found once per revision and target and judged in one
+    pass, give the choice asking each trail's markers and segments one at a time gives (the
+    paper profile's decisions rest on it: exactly)."""
+    walls = np.vstack([WALLS, [[12, 0, 12, 6], [20, 4, 20, 10]]])
+    model = SpatialModel(
+        revision=5,
+        regions=[HOME, EAST, WEST],
+        skeleton=[(0, 1), (0, 2)],
+        trails=[
+            Trail(
+                markers=[
+                    Marker(x=x, y=y, theta=0.3, ranges=scan_in(walls, x, y, 0.3).ranges.tolist())
+                    for x, y in points
+                ]
+            )
+            for points in trails
+        ],
+        laser=LaserSpec().geometry,
+    )
+    scan = scan_in(walls, *robot, theta)
+    px, py, turns = expected_positions(scan, TABLE.move_set, TABLE)
+    s = Situation(
+        scan, target, "move", TABLE.move_set, px, py, turns, np.zeros((0, 2)), ModelIndex(model)
+    )
+    trailer = Trailer()
+    trailer.values(s)
+    assert trailer._chosen == _chosen_one_by_one(s, model, trailer.visible_epsilon)
+    trailer.reset()
+    trailer.values(s)  # asked again of the same revision and target: the same
+    assert trailer._chosen == _chosen_one_by_one(s, model, trailer.visible_epsilon)

@@ -178,6 +178,48 @@ def segments_seen(scan: Scan, points: FloatArray) -> npt.NDArray[np.bool_]:
     return seen
 
 
+@dataclass(frozen=True)
+class TrailsSeeing:
+    """The trails of one model revision some marker of which sees one target: their indices
+    in order, the first such marker of each, and all their markers' positions in one
+    polyline (trail k's segments are `starts[k]` to `starts[k] + len - 2`; the segment
+    joining one trail to the next is no segment of either)."""
+
+    revision: int
+    target: tuple[float, float]
+    trails: tuple[int, ...] = ()
+    first: tuple[int, ...] = ()
+    starts: tuple[int, ...] = ()
+    lengths: tuple[int, ...] = ()
+    points: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+
+
+def trails_seeing(index: ModelIndex, target: tuple[float, float], epsilon: float) -> TrailsSeeing:
+    """Which trails see `target` from which marker first: asked once per revision and
+    target, not of every trail every decision until one qualifies."""
+    laser = index.model.laser
+    if laser is None:  # a model without its scans' geometry cannot say what was seen
+        return TrailsSeeing(index.revision, target)
+    trails: list[int] = []
+    first: list[int] = []
+    polylines: list[FloatArray] = []
+    for t, trail in enumerate(index.model.trails):
+        sees = (_marker_scan(m, laser).can_see_point(*target, epsilon) for m in trail.markers)
+        j = next((j for j, seen in enumerate(sees) if seen), -1)
+        if j >= 0:
+            trails.append(t)
+            first.append(j)
+            polylines.append(
+                np.array([(m.x, m.y) for m in trail.markers], dtype=np.float64).reshape(-1, 2)
+            )
+    lengths = [len(p) for p in polylines]
+    starts = np.cumsum([0, *lengths[:-1]]).tolist() if lengths else []
+    points = np.concatenate(polylines) if polylines else np.zeros((0, 2))
+    return TrailsSeeing(
+        index.revision, target, tuple(trails), tuple(first), tuple(starts), tuple(lengths), points
+    )
+
+
 @dataclass
 class Trailer:
     """Follow a remembered trail toward the target: -|p - m*|, m* its furthest visible marker.
@@ -190,36 +232,26 @@ class Trailer:
     #: profile's `trailer.visible_epsilon`).
     visible_epsilon: float = 0.05
     _chosen: tuple[int, bool] | None = field(default=None, repr=False)
-    _sees_target: dict[tuple[int, int, float, float], int] = field(default_factory=dict, repr=False)
+    #: The trails seeing the current target in the current model (one kept: bounded).
+    _seeing: TrailsSeeing | None = field(default=None, repr=False)
 
     def reset(self) -> None:
         """A new target: no trail chosen."""
         self._chosen = None
 
-    def _first_seeing(self, index: ModelIndex, trail: int, target: tuple[float, float]) -> int:
-        key = (index.revision, trail, *target)
-        laser = index.model.laser
-        if laser is None:  # a model without its scans' geometry cannot say what was seen
-            return -1
-        if self._sees_target and next(iter(self._sees_target))[0] != index.revision:
-            self._sees_target.clear()  # a new model: the old answers are never asked again
-        if key not in self._sees_target:
-            markers = index.model.trails[trail].markers
-            sees = (
-                _marker_scan(m, laser).can_see_point(*target, self.visible_epsilon) for m in markers
-            )
-            self._sees_target[key] = next((j for j, seen in enumerate(sees) if seen), -1)
-        return self._sees_target[key]
-
     def _choose(self, s: Situation, index: ModelIndex) -> None:
-        for t, trail in enumerate(index.model.trails):
-            j = self._first_seeing(index, t, s.target)
-            if j < 0:
-                continue
-            points = np.array([(m.x, m.y) for m in trail.markers], dtype=np.float64)
-            seen = np.flatnonzero(segments_seen(s.scan, points.reshape(-1, 2)))
-            if len(seen):
-                self._chosen = (t, j > int(seen[-1]))  # the last qualifying trail and segment win
+        seeing = self._seeing
+        if seeing is None or seeing.revision != index.revision or seeing.target != s.target:
+            seeing = self._seeing = trails_seeing(index, s.target, self.visible_epsilon)
+        if not seeing.trails:
+            return
+        seen = segments_seen(s.scan, seeing.points)
+        for k in range(len(seeing.trails) - 1, -1, -1):  # the last qualifying trail wins
+            start = seeing.starts[k]
+            hits = np.flatnonzero(seen[start : start + max(seeing.lengths[k] - 1, 0)])
+            if len(hits):  # and its last qualifying segment
+                self._chosen = (seeing.trails[k], seeing.first[k] > int(hits[-1]))
+                return
 
     def values(self, s: Situation) -> FloatArray | None:
         index = _index(s)
