@@ -15,6 +15,8 @@ from services.spatial_model.skeleton import neighbours
 
 FloatArray = npt.NDArray[np.float64]
 TAU = 2 * math.pi
+#: Points whose region a ModelIndex remembers at most.
+REGIONS_AT_KEPT = 8
 
 
 def smallest_arc(angles: list[float]) -> float:
@@ -49,6 +51,11 @@ class ModelIndex:
     nbrs: list[list[int]] = field(init=False)
     dead_end: list[bool] = field(init=False)
     doors: list[list[DoorGeometry]] = field(init=False)
+    #: The last few points' regions: Enter, Exit and Unlikely each ask the robot's and the
+    #: target's every decision (bounded by REGIONS_AT_KEPT).
+    _regions_at: dict[tuple[float, float], int] = field(
+        init=False, default_factory=dict, repr=False
+    )
 
     def __post_init__(self) -> None:
         regions = self.model.regions
@@ -83,10 +90,18 @@ class ModelIndex:
         return int(self.door_counts.sum())
 
     def region_of(self, x: float, y: float) -> int:
+        """The first region whose circle strictly holds (x, y), or -1."""
+        found = self._regions_at.get((x, y))
+        if found is not None:
+            return found
         if not len(self.radii):
             return -1
         inside = np.hypot(self.centres[:, 0] - x, self.centres[:, 1] - y) < self.radii
-        return int(np.argmax(inside)) if inside.any() else -1
+        found = int(np.argmax(inside)) if inside.any() else -1
+        if len(self._regions_at) >= REGIONS_AT_KEPT:
+            self._regions_at.clear()
+        self._regions_at[(x, y)] = found
+        return found
 
     def contains(self, region: int, x: float, y: float) -> bool:
         """Whether (x, y) lies strictly inside the region's circle."""
