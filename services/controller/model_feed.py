@@ -16,6 +16,13 @@ from services.spatial_model.queries import ModelIndex
 log = logging.getLogger("whynav.controller")
 
 
+class _Revision(msgspec.Struct, tag_field="type", tag="spatial_model"):
+    """A model's revision alone: read past the rest of a model of several MB, so that one
+    heard again (published and also the answer to `await_next`) is not decoded twice."""
+
+    revision: int = 0
+
+
 class ModelFeed:
     """Subscribes to `spatial_model/update`; the callback only stores the bytes."""
 
@@ -27,6 +34,7 @@ class ModelFeed:
         self._pending: bytes | None = None
         self._index: ModelIndex | None = None
         self._decoder = msgspec.msgpack.Decoder(SpatialModel)
+        self._revision = msgspec.msgpack.Decoder(_Revision)
         self._subscriber = shell.session.declare_subscriber(
             self.keys.spatial_update, self._on_update
         )
@@ -37,12 +45,14 @@ class ModelFeed:
 
     def _take(self, payload: bytes) -> None:
         try:
+            revision = self._revision.decode(payload).revision
+            if self._index is not None and revision <= self._index.revision:
+                return  # not newer: the rest need not be read
             model = self._decoder.decode(payload)
         except (msgspec.DecodeError, msgspec.ValidationError) as e:
             log.warning("ignored a bad spatial model: %s", e)
             return
-        if self._index is None or model.revision > self._index.revision:
-            self._index = ModelIndex(model)
+        self._index = ModelIndex(model)
 
     def current(self) -> tuple[ModelIndex | None, int | None]:
         """The newest model (decoded here, on the controller's own thread)."""
