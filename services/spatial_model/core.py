@@ -51,6 +51,19 @@ class SpatialModelCore:
         #: How many of the controller's task events of `_run` have been looked at.
         self._tasks_seen = 0
         self._run: str | None = None
+        #: The model last encoded and its MessagePack (one kept): saved, published and
+        #: served, a model of several MB is encoded once, not three times.
+        self._encoded: tuple[SpatialModel, bytes] = (keeper.model, b"")
+        self._encoding = threading.Lock()
+
+    def encoded(self, model: SpatialModel) -> bytes:
+        """`model`'s MessagePack, made once however often it is saved, published and served."""
+        with self._encoding:
+            kept, payload = self._encoded
+            if kept is not model or not payload:
+                payload = msgspec.msgpack.encode(model)
+                self._encoded = (model, payload)
+            return payload
 
     # ----------------------------------------------------------------- learning
 
@@ -83,7 +96,8 @@ class SpatialModelCore:
         with self.changed:
             learned = self.keeper.observe_event(event)
             if learned:
-                store.save(self.folder, self.keeper.model, self.keeper.traces)
+                model = self.keeper.model
+                store.save(self.folder, model, self.keeper.traces, self.encoded(model))
                 self.changed.notify_all()
         if event.kind in ("reached", "abandoned"):
             self.ledger.done(event)
@@ -138,7 +152,7 @@ class SpatialModelCore:
             )
         if p.get("format") == "json":
             return encode_like(Request(request.key, {"format": "json"}, None, ""), model)
-        return Reply(msgspec.msgpack.encode(model), MSGPACK)
+        return Reply(self.encoded(model), MSGPACK)
 
     def crowd_model(self, request: Request) -> Reply:
         """The crowd model; with `min_revision=N`, wait (at most `timeout` s, capped at

@@ -86,7 +86,7 @@ def serve(shell: Shell, core: SpatialModelCore) -> None:
     shell.subscribe(keys.controller_task, inbox, "task")
 
     def publish(model: SpatialModel) -> None:
-        publisher.put(msgspec.msgpack.encode(model))
+        publisher.put(core.encoded(model))
 
     crowd_out = shell.publisher(keys.crowd_update, lossless=False)
 

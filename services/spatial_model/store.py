@@ -16,14 +16,19 @@ MODEL_FILE = "spatial_model.msgpack"
 TRACES_FILE = "spatial_traces.npz"
 
 
-def save(folder: str | Path, model: SpatialModel, traces: list[np.ndarray]) -> None:
+def save(
+    folder: str | Path, model: SpatialModel, traces: list[np.ndarray], encoded: bytes | None = None
+) -> None:
+    """Keep the model and the traces (`encoded`: the model's MessagePack, when made already)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     tmp = folder / (TRACES_FILE + ".tmp.npz")
     np.savez(tmp, *traces)
     os.replace(tmp, folder / TRACES_FILE)
     # the model last: it commits
-    write_atomically(folder / MODEL_FILE, msgspec.msgpack.encode(model))
+    write_atomically(
+        folder / MODEL_FILE, encoded if encoded is not None else msgspec.msgpack.encode(model)
+    )
 
 
 def load(folder: str | Path) -> tuple[SpatialModel, list[np.ndarray]]:
