@@ -29,11 +29,12 @@ class Hooks:
     events: Callable[[list[TaskEvent], SensorState], SensorState] = _no_events
     #: A target was reached: wait for what it teaches before the next decision.
     reached: Callable[[], None] = lambda: None
-    #: Every decision's record, before its action is carried out (kept: logged).
-    decided: Callable[[DecisionRecord], None] = lambda record: None
-    #: Every decision's record again, once its action is under way (told: published), so
-    #: that telling others does not delay the action it records.
-    told: Callable[[DecisionRecord], None] = lambda record: None
+    #: Every decision's record, before its action is carried out (kept: logged); what it
+    #: returns (the service: the record as logged, encoded) is handed to `told`.
+    decided: Callable[[DecisionRecord], bytes | None] = lambda record: None
+    #: What `decided` returned, once the decision's action is under way (told: published),
+    #: so that telling others does not delay the action it records.
+    told: Callable[[bytes | None], None] = lambda kept: None
     #: Every action's outcome.
     acted: Callable[[ActResult], None] = lambda result: None
     #: Whether to stop before the next decision.
@@ -57,9 +58,8 @@ def drive(robot: Robot, mission: Mission, state: SensorState, hooks: Hooks) -> S
         with guard:
             step = mission.decide(state)
         assert step.record is not None and step.action is not None
-        record = step.record
-        hooks.decided(record)
-        result = robot.act(parse_action(step.action), meanwhile=partial(hooks.told, record))
+        kept = hooks.decided(step.record)
+        result = robot.act(parse_action(step.action), meanwhile=partial(hooks.told, kept))
         with guard:
             mission.acted(result.collided)
         hooks.acted(result)

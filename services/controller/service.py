@@ -194,8 +194,6 @@ class Publishing:
         self.targets = targets
         self._decisions = shell.publisher(shell.keys.controller_decision)
         self._tasks = shell.publisher(shell.keys.controller_task)
-        #: The MessagePack of the record last logged, until it is published.
-        self._told = b""
 
     def events(self, happened: list[TaskEvent], now: SensorState) -> SensorState:
         for event in happened:
@@ -205,12 +203,12 @@ class Publishing:
             self.keep_grid()
         return now
 
-    def decided(self, record: DecisionRecord) -> None:
-        self._told = self.log.append_decision(record)
+    def decided(self, record: DecisionRecord) -> bytes:
+        """The record logged; its MessagePack as logged, for `told`."""
+        return self.log.append_decision(record)
 
-    def told(self, record: DecisionRecord) -> None:
+    def told(self, payload: bytes | None) -> None:
         """The record just logged, published while its action is under way."""
-        payload, self._told = self._told, b""
         if payload:
             self._decisions.put(payload)
 
