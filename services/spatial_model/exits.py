@@ -137,24 +137,31 @@ def learn_exits(
         kept.append((float(point[0]), float(point[1])))
         regions[region].exits.append(RegionExit(float(point[0]), float(point[1]), int(to)))
 
-    grid = RegionGrid(regions)
-    for trace in traces:
-        inside = grid.members(trace)
-        stay = np.zeros(len(inside), dtype=bool)
-        stay[1:] = (inside[1:] != -1) & (inside[1:] == inside[:-1])
-        entries = np.flatnonzero((inside != -1) & ~stay).tolist()
-        # the last index up to each one at which the trace stayed in its region
-        stayed = np.maximum.accumulate(np.where(stay, np.arange(len(inside)), -1)).tolist()
-        at = inside.tolist()
-        points: list[Point] = [(p[0], p[1]) for p in trace.tolist()]
-        start = b = -1  # the region the trace is in, and the last place it was so
-        for j in entries:
-            cur = at[j]
-            if start == -1:
-                start, b = cur, j
-                continue
-            if cur != start:  # re-entering `start` after a gap changes nothing
-                b = max(b, stayed[j - 1])
-                add(start, cross(points[b], points[b + 1], regions[start]), cur)
-                add(cur, cross(points[j - 1], points[j], regions[cur]), start)
-                start, b = cur, j  # the region just entered is the new start
+    lengths = [len(t) for t in traces]
+    if not regions or not sum(lengths):
+        return
+    # every trace at once (one pass over the grid), each walked on its own below
+    every = np.concatenate([np.asarray(t, dtype=np.float64).reshape(-1, 2) for t in traces])
+    inside = RegionGrid(regions).members(every)
+    owner = np.repeat(np.arange(len(traces)), lengths)
+    stay = np.zeros(len(inside), dtype=bool)
+    stay[1:] = (inside[1:] != -1) & (inside[1:] == inside[:-1]) & (owner[1:] == owner[:-1])
+    entries = np.flatnonzero((inside != -1) & ~stay).tolist()
+    # the last index up to each one at which a trace stayed in its region
+    stayed = np.maximum.accumulate(np.where(stay, np.arange(len(inside)), -1)).tolist()
+    at, of = inside.tolist(), owner.tolist()
+    points: list[Point] = [(p[0], p[1]) for p in every.tolist()]
+    trace = -1
+    start = b = -1  # the region the trace is in, and the last place it was so
+    for j in entries:
+        if of[j] != trace:  # a new trace: nothing found yet
+            trace, start = of[j], -1
+        cur = at[j]
+        if start == -1:
+            start, b = cur, j
+            continue
+        if cur != start:  # re-entering `start` after a gap changes nothing
+            b = max(b, stayed[j - 1])
+            add(start, cross(points[b], points[b + 1], regions[start]), cur)
+            add(cur, cross(points[j - 1], points[j], regions[cur]), start)
+            start, b = cur, j  # the region just entered is the new start

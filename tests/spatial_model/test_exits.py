@@ -121,3 +121,12 @@ def test_crossings_remembered_are_bounded_and_answer_as_crossing() -> None:
         a, b = (0.1 * k, 0.0), (2.0, 0.5)
         assert crossings(a, b, region) == crossing(a, b, region)
         assert len(crossings._known) <= 3
+
+
+def test_no_exit_joins_the_end_of_one_trace_to_the_start_of_the_next() -> None:
+    a, b = Region(x=0.0, y=0.0, r=1.0), Region(x=5.0, y=0.0, r=1.0)
+    regions = [a, b]
+    learn_exits(regions, [np.array([(0.0, 0.0), (0.2, 0.0)]), np.array([(5.0, 0.0)])], 0.5)
+    assert a.exits == [] and b.exits == []
+    learn_exits(regions, [np.array([(0.0, 0.0), (2.5, 0.0), (5.0, 0.0)]), np.zeros((0, 2))], 0.5)
+    assert [e.to for e in a.exits] == [1] and [e.to for e in b.exits] == [0]
