@@ -87,6 +87,8 @@ def tour(profile_name: str, count: int) -> list[dict[str, Any]]:
         state = result.state
     out = []
     for b, figures in sorted(buckets.items()):
+        if not figures:  # the mission's end, past the last target
+            continue
         row: dict[str, Any] = {"targets": [b * BUCKET + 1, min((b + 1) * BUCKET, count)]}
         for name in ("decide_ms", "learn_ms", "encode_ms", "decode_ms", "index_ms"):
             if figures.get(name):
