@@ -491,16 +491,12 @@ class GridMap:
         return self.clearance(a, b, skip) >= radius
 
     def clear_from(self, a: Point, b: Point, radius: float, margin: float) -> bool:
-        """As `clear`, for a line the robot drives from where it stands at a."""
-        return self.clearance_from(a, b, margin) >= radius
-
-    def clearance_from(self, a: Point, b: Point, margin: float) -> float:
-        """As `clearance`, for a line the robot drives from where it stands at a: the part
-        of it within the lethal `margin` it may stand in there is left out (it is there
-        already), and a cell more."""
+        """As `clear`, for a line the robot drives from where it stands at a: the part of it
+        within the lethal `margin` it may stand in there is left out (it is there already),
+        and a cell more."""
         near = float(self.dist[self.index(*a)])
         skip = max(0.0, margin - near) + self.cell if near < margin else 0.0
-        return self.clearance(a, b, skip)
+        return self.clear(a, b, radius, skip)
 
     def free_run(self, x: float, y: float, heading: float, distance: float, radius: float) -> float:
         """How far (at most `distance`) a disc of `radius` at (x, y) may drive along

@@ -1,17 +1,12 @@
 """When to plan again, and why: a new target; a wall seen since planning across the rest of the
-route ("blocked": it brings a leg nearer the walls than both the drive corridor and what the
-leg kept when planned, so a route planned tighter than the corridor is not blocked at once);
-a remaining route that has not shrunk for a while ("no_progress", which also strikes the
-place, and after a few in one spot leaves the trap to tier 3 for a while); and a budget of
-decisions (the grid has changed since: a shorter way may have opened, a guessed one closed)."""
+route ("blocked"); a remaining route that has not shrunk for a while ("no_progress", which
+also strikes the place, and after a few in one spot leaves the trap to tier 3 for a while);
+and a budget of decisions (the grid has changed since: a shorter way may have opened, a
+guessed one closed)."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-
-import numpy as np
-import numpy.typing as npt
 
 from services.controller.tier2.closed import blocking_point
 from services.controller.tier2.follower import Follower
@@ -24,8 +19,6 @@ Point = tuple[float, float]
 END_SKIP = 0.3
 #: No-progress replans within this distance of each other count as one trap (m).
 STUCK_DISTANCE = 2.0
-#: A leg's clearance must fall by more than this to count as changed (m): float noise only.
-CHANGED = 1e-6
 
 
 class Replanning:
@@ -42,9 +35,6 @@ class Replanning:
         self.strikes: list[Point] = []
         #: Where the last "blocked" reason found the route closed (None: no such reason).
         self.closed_at: Point | None = None
-        #: Per leg of the route followed, the clearance it had when planned (None: no route
-        #: planned yet for this target, every leg then held to `drive`).
-        self._kept: list[float] | None = None
         self.new_target()
 
     def new_target(self) -> None:
@@ -90,14 +80,6 @@ class Replanning:
         self._target = target
         self._since = 0
         self._best, self._best_at = math.inf, 0
-        self._kept = None
-
-    def route_planned(self, follower: Follower, grid: GridMap) -> None:
-        """The follower's new route: remember each leg's clearance as planned, the floor a
-        wall seen later must break (with `drive`) for the route to be blocked."""
-        assert follower.route is not None
-        pts = follower.route.points
-        self._kept = [self._clearance(k, a, b, grid) for k, a, b in _legs(pts, 0)]
 
     def followed(self) -> None:
         """A decision followed the plan without planning."""
@@ -138,42 +120,32 @@ class Replanning:
 
     def _blocked(self, here: Point, follower: Follower, grid: GridMap) -> bool:
         """A wall seen since planning crosses the rest of the planned route within the
-        horizon: a leg comes nearer the walls than `drive` and than it kept when planned.
-        The planned legs are tested, not the line from wherever the robot has drifted to
-        (that is the Enforcer's concern), and blockages farther along the route than
-        `block_horizon` wait until the robot gets nearer (or the budget replans)."""
+        horizon. The planned legs are tested, not the line from wherever the robot has
+        drifted to (that is the Enforcer's concern), and blockages farther along the route
+        than `block_horizon` wait until the robot gets nearer (or the budget replans)."""
         assert follower.route is not None
+        pts = follower.route.points
         current = follower.current
         horizon = self.params.block_horizon
         travelled = math.dist(here, follower.point(current))
-        kept = self._kept
-        for k, a, b in _legs(follower.route.points, current):
+        for k in range(current, len(pts) - 1):
+            a = (float(pts[k, 0]), float(pts[k, 1]))
+            b = (float(pts[k + 1, 0]), float(pts[k + 1, 1]))
             if k > current:
                 travelled += math.dist(a, b)
-            floor = self.drive if kept is None else min(self.drive, kept[k])
-            if self._clearance(k, a, b, grid) < floor - CHANGED:
-                self.closed_at = blocking_point(grid, a, b, floor)
+            if k == len(pts) - 2:  # the last leg: stop short of the goal
+                length = math.dist(a, b)
+                if length <= END_SKIP:
+                    break
+                f = (length - END_SKIP) / length
+                b = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+            if k == 0:  # from where the robot stood: past the margin it may stand in
+                clear = grid.clear_from(a, b, self.drive, self.lethal)
+            else:
+                clear = grid.clear(a, b, self.drive)
+            if not clear:
+                self.closed_at = blocking_point(grid, a, b, self.drive)
                 return True
             if travelled > horizon:
                 break
         return False
-
-    def _clearance(self, k: int, a: Point, b: Point, grid: GridMap) -> float:
-        """Leg k's clearance; the first, from where the robot stood, only past the lethal
-        margin it may stand in."""
-        return grid.clearance_from(a, b, self.lethal) if k == 0 else grid.clearance(a, b)
-
-
-def _legs(pts: npt.NDArray[np.float64], first: int) -> Iterator[tuple[int, Point, Point]]:
-    """The route's legs (index, start, end) from leg `first` on, the last stopping
-    `END_SKIP` short of the goal (none left when it is shorter)."""
-    for k in range(first, len(pts) - 1):
-        a = (float(pts[k, 0]), float(pts[k, 1]))
-        b = (float(pts[k + 1, 0]), float(pts[k + 1, 1]))
-        if k == len(pts) - 2:
-            length = math.dist(a, b)
-            if length <= END_SKIP:
-                return
-            f = (length - END_SKIP) / length
-            b = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
-        yield k, a, b

@@ -198,7 +198,6 @@ class TierTwo:
         planned = self.planner.plan(self.grid, here, target, model, reason, strikes, self.closed)
         if planned is not None:
             self.follower.follow(planned.route)
-            self.replanning.route_planned(self.follower, self.grid)
             self._template = planned.plan
             if self.oscillation.planned(planned.route.points):
                 self._template = msgspec.structs.replace(planned.plan, committed=True)
