@@ -153,7 +153,12 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
     explanations, and cannot drive, reset, forge records or stand in for a service."""
     options = StackOptions(port=free_port(), robot="secured", first=4, secure=True)
     keys = Keys(options.robot)
-    with running(options, tmp_path / "stack") as stack:
+    held: dict[str, Any] = {}
+    heard: list[bytes] = []
+
+    def join(stack: Stack) -> None:
+        """The companion listens before the mission starts: at full speed four targets can
+        be over before a session opened after `ready` has subscribed."""
 
         def session_of(role: str) -> Any:
             config = stack.config_of(role)
@@ -162,10 +167,14 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
                 ZenohOptions(router=stack.endpoint, config_file=config).config(), stack.endpoint
             )
 
-        companion, watcher = session_of("companion"), session_of("dashboard")
-        try:
-            heard: list[bytes] = []
-            hear = companion.declare_subscriber(keys.why_explanation, lambda s: heard.append(b"x"))
+        held["companion"], held["watcher"] = session_of("companion"), session_of("dashboard")
+        held["hear"] = held["companion"].declare_subscriber(
+            keys.why_explanation, lambda s: heard.append(b"x")
+        )
+
+    try:
+        with running(options, tmp_path / "stack", before_controller=join):
+            companion, watcher, hear = held["companion"], held["watcher"], held["hear"]
             # the queries that reach the companion's would-be Why: kept as text, so that each
             # query is dropped (and so finished) at once and never holds an ask for its timeout
             reached: list[str] = []
@@ -203,6 +212,7 @@ def test_the_secured_deployment_reaches_its_targets_and_the_companion_forges_not
             assert outcomes == ["reached"] * 4
             for resource in (token, impostor, hear):
                 resource.undeclare()
-        finally:
-            companion.close()
-            watcher.close()
+    finally:
+        for role in ("companion", "watcher"):
+            if role in held:
+                held[role].close()
