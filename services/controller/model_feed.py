@@ -9,7 +9,7 @@ import threading
 import msgspec
 import zenoh
 
-from common.records import SpatialModel
+from common.records import SpatialModel, Trail
 from common.shell import Shell
 from services.spatial_model.queries import ModelIndex
 
@@ -23,6 +23,13 @@ class _Revision(msgspec.Struct, tag_field="type", tag="spatial_model"):
     revision: int = 0
 
 
+class _Parts(SpatialModel, tag="spatial_model"):
+    """A model with its trails left encoded: most of a model's bytes are its trails'
+    scans, and a revision keeps every trail the one before had, byte for byte."""
+
+    trails: list[msgspec.Raw] = msgspec.field(default_factory=list)  # type: ignore[assignment]
+
+
 class ModelFeed:
     """Subscribes to `spatial_model/update`; the callback only stores the bytes."""
 
@@ -33,7 +40,11 @@ class ModelFeed:
         self._lock = threading.Lock()
         self._pending: bytes | None = None
         self._index: ModelIndex | None = None
-        self._decoder = msgspec.msgpack.Decoder(SpatialModel)
+        self._parts = msgspec.msgpack.Decoder(_Parts)
+        self._trail = msgspec.msgpack.Decoder(Trail)
+        #: The current model's trails with their encodings: one the next revision holds
+        #: unchanged is the same Trail, so the Trailer's sights of it are kept.
+        self._trails: list[tuple[bytes, Trail]] = []
         self._revision = msgspec.msgpack.Decoder(_Revision)
         self._subscriber = shell.session.declare_subscriber(
             self.keys.spatial_update, self._on_update
@@ -48,11 +59,19 @@ class ModelFeed:
             revision = self._revision.decode(payload).revision
             if self._index is not None and revision <= self._index.revision:
                 return  # not newer: the rest need not be read
-            model = self._decoder.decode(payload)
+            parts = self._parts.decode(payload)
+            trails = [self._trail_of(t, bytes(raw)) for t, raw in enumerate(parts.trails)]
         except (msgspec.DecodeError, msgspec.ValidationError) as e:
             log.warning("ignored a bad spatial model: %s", e)
             return
-        self._index = ModelIndex(model)
+        fields = {f: getattr(parts, f) for f in SpatialModel.__struct_fields__}
+        self._index = ModelIndex(SpatialModel(**{**fields, "trails": [t for _, t in trails]}))
+        self._trails = trails
+
+    def _trail_of(self, t: int, data: bytes) -> tuple[bytes, Trail]:
+        if t < len(self._trails) and self._trails[t][0] == data:
+            return self._trails[t]
+        return data, self._trail.decode(data)
 
     def current(self) -> tuple[ModelIndex | None, int | None]:
         """The newest model (decoded here, on the controller's own thread)."""

@@ -12,7 +12,7 @@ import msgspec
 import pytest
 import zenoh
 
-from common.records import Region, SpatialModel
+from common.records import Marker, Region, SpatialModel, Trail
 from common.requests import MSGPACK, Reply
 from common.shell import Shell, answer
 from common.zenoh_conf import ZenohOptions
@@ -79,4 +79,41 @@ def test_the_wait_for_a_new_revision_is_bounded(shell: tuple[Shell, zenoh.Sessio
     assert served.wait(5) and feed.current()[1] == 7
     token.undeclare()
     queryable.undeclare()
+    feed.close()
+
+
+def trail(x: float) -> Trail:
+    return Trail(markers=[Marker(x=x, y=1.0, theta=0.0, ranges=[1.0, 2.5, x])])
+
+
+def test_a_trail_a_newer_revision_still_holds_is_kept_as_it_was(
+    shell: tuple[Shell, zenoh.Session], caplog: pytest.LogCaptureFixture
+) -> None:
+    """The model is decoded as a whole would be, and a trail unchanged byte for byte is the
+    same Trail as before (the Trailer keeps what it worked out of it); a changed one is new."""
+    controller, other = shell
+    feed = ModelFeed(controller, wait=1.0)
+    publisher = other.declare_publisher(controller.keys.spatial_update)
+
+    def heard(m: SpatialModel) -> SpatialModel:
+        data = msgspec.msgpack.encode(m)
+        wait_until(lambda: (publisher.put(data), feed.current()[1] == m.revision)[1])
+        index = feed.current()[0]
+        assert index is not None
+        assert index.model == msgspec.msgpack.decode(data, type=SpatialModel)
+        return index.model
+
+    first = heard(SpatialModel(revision=1, trails=[trail(1.0)], learned=["r:1"]))
+    second = heard(SpatialModel(revision=2, trails=[trail(1.0), trail(2.0)], learned=["r:2"]))
+    assert second.trails[0] is first.trails[0]
+    third = heard(SpatialModel(revision=3, trails=[trail(1.5), trail(2.0)]))
+    assert third.trails[0] is not second.trails[0] and third.trails[1] is second.trails[1]
+    # a model with a broken trail is passed over whole: the one before stays
+    broken = msgspec.msgpack.encode(SpatialModel(revision=4, trails=[trail(1.5)]))
+    broken = broken.replace(b"markers", b"markerz")
+    wait_until(
+        lambda: (publisher.put(broken), feed.current(), "bad spatial model" in caplog.text)[2]
+    )
+    index, revision = feed.current()
+    assert revision == 3 and index is not None and index.model.trails[1] is third.trails[1]
     feed.close()

@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from common.records import LaserGeometry, Marker
 from services.controller.advisors.base import Advisor, FloatArray
+from services.controller.advisors.trail_sight import TrailSights
 from services.controller.perception import Scan
 from services.controller.situation import Situation
 from services.spatial_model.queries import ModelIndex
@@ -128,18 +128,6 @@ class Unlikely:
         return v
 
 
-def _marker_scan(m: Marker, laser: LaserGeometry) -> Scan:
-    return Scan(
-        m.x,
-        m.y,
-        m.theta,
-        np.asarray(m.ranges, dtype=np.float64),
-        laser.angle_min,
-        laser.angle_increment,
-        laser.range_max,
-    )
-
-
 def sees_segment(scan: Scan, a: tuple[float, float], b: tuple[float, float]) -> bool:
     """canSeeSegment: some beam, from the robot to its endpoint, crosses segment a-b."""
     ex, ey = scan.endpoints
@@ -194,7 +182,9 @@ class TrailsSeeing:
     points: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
-def trails_seeing(index: ModelIndex, target: tuple[float, float], epsilon: float) -> TrailsSeeing:
+def trails_seeing(
+    index: ModelIndex, target: tuple[float, float], epsilon: float, sights: TrailSights
+) -> TrailsSeeing:
     """Which trails see `target` from which marker first: asked once per revision and
     target, not of every trail every decision until one qualifies."""
     laser = index.model.laser
@@ -203,15 +193,12 @@ def trails_seeing(index: ModelIndex, target: tuple[float, float], epsilon: float
     trails: list[int] = []
     first: list[int] = []
     polylines: list[FloatArray] = []
-    for t, trail in enumerate(index.model.trails):
-        sees = (_marker_scan(m, laser).can_see_point(*target, epsilon) for m in trail.markers)
-        j = next((j for j, seen in enumerate(sees) if seen), -1)
+    for t, sight in enumerate(sights.of(index.model.trails, laser)):
+        j = sight.first_seeing(*target, epsilon)
         if j >= 0:
             trails.append(t)
             first.append(j)
-            polylines.append(
-                np.array([(m.x, m.y) for m in trail.markers], dtype=np.float64).reshape(-1, 2)
-            )
+            polylines.append(np.stack([sight.xs, sight.ys], axis=1))
     lengths = [len(p) for p in polylines]
     starts = np.cumsum([0, *lengths[:-1]]).tolist() if lengths else []
     points = np.concatenate(polylines) if polylines else np.zeros((0, 2))
@@ -234,6 +221,8 @@ class Trailer:
     _chosen: tuple[int, bool] | None = field(default=None, repr=False)
     #: The trails seeing the current target in the current model (one kept: bounded).
     _seeing: TrailsSeeing | None = field(default=None, repr=False)
+    #: What each trail's markers saw, kept while the model holds the trail.
+    _sights: TrailSights = field(default_factory=TrailSights, repr=False)
 
     def reset(self) -> None:
         """A new target: no trail chosen."""
@@ -242,7 +231,9 @@ class Trailer:
     def _choose(self, s: Situation, index: ModelIndex) -> None:
         seeing = self._seeing
         if seeing is None or seeing.revision != index.revision or seeing.target != s.target:
-            seeing = self._seeing = trails_seeing(index, s.target, self.visible_epsilon)
+            seeing = self._seeing = trails_seeing(
+                index, s.target, self.visible_epsilon, self._sights
+            )
         if not seeing.trails:
             return
         seen = segments_seen(s.scan, seeing.points)
