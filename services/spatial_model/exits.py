@@ -146,22 +146,32 @@ def learn_exits(
     owner = np.repeat(np.arange(len(traces)), lengths)
     stay = np.zeros(len(inside), dtype=bool)
     stay[1:] = (inside[1:] != -1) & (inside[1:] == inside[:-1]) & (owner[1:] == owner[:-1])
-    entries = np.flatnonzero((inside != -1) & ~stay).tolist()
+    entries = np.flatnonzero((inside != -1) & ~stay)
     # the last index up to each one at which a trace stayed in its region
-    stayed = np.maximum.accumulate(np.where(stay, np.arange(len(inside)), -1)).tolist()
-    at, of = inside.tolist(), owner.tolist()
-    points: list[Point] = [(p[0], p[1]) for p in every.tolist()]
+    stayed = np.maximum.accumulate(np.where(stay, np.arange(len(inside)), -1))
+    # only the entries are walked: the arrays are read there, not turned into lists whole
+    # (the traces grow with every target and are walked again after each)
+    walk = zip(
+        entries.tolist(),
+        inside[entries].tolist(),
+        owner[entries].tolist(),
+        stayed[np.maximum(entries - 1, 0)].tolist(),
+        strict=True,
+    )
+
+    def point(i: int) -> Point:
+        return (every.item(i, 0), every.item(i, 1))
+
     trace = -1
     start = b = -1  # the region the trace is in, and the last place it was so
-    for j in entries:
-        if of[j] != trace:  # a new trace: nothing found yet
-            trace, start = of[j], -1
-        cur = at[j]
+    for j, cur, of, stayed_before in walk:
+        if of != trace:  # a new trace: nothing found yet
+            trace, start = of, -1
         if start == -1:
             start, b = cur, j
             continue
         if cur != start:  # re-entering `start` after a gap changes nothing
-            b = max(b, stayed[j - 1])
-            add(start, cross(points[b], points[b + 1], regions[start]), cur)
-            add(cur, cross(points[j - 1], points[j], regions[cur]), start)
+            b = max(b, stayed_before)
+            add(start, cross(point(b), point(b + 1), regions[start]), cur)
+            add(cur, cross(point(j - 1), point(j), regions[cur]), start)
             start, b = cur, j  # the region just entered is the new start
