@@ -23,6 +23,7 @@ from pathlib import Path
 
 from bench.results import latency, write_results
 from common.actions import parse_action
+from common.heap import keep_start_up
 from services.controller.cycle import DecisionCycle
 from services.controller.offline import navigate
 from services.controller.perception import Scan
@@ -99,6 +100,7 @@ def main() -> int:
             "grid_update": [],
         }
     state = sim.state
+    keep_start_up()  # as a service does once it is ready (common/shell.py)
     for _ in range(args.decisions):
         scan = Scan.from_state(state)
         if planning and math.dist((scan.x, scan.y), target) < profile.target_radius:

@@ -29,6 +29,7 @@ import msgspec
 import zenoh
 
 from common.exit_codes import NO_ROUTER, OK
+from common.heap import keep_start_up
 from common.keys import parameters_of
 from common.priority import run_normally
 from common.records import ErrorReply
@@ -378,7 +379,9 @@ class Shell:
         return self.session.declare_publisher(key, congestion_control=control)
 
     def announce(self) -> None:
-        """Declare `alive/<name>` (the service is ready) and serve `<name>/info`."""
+        """Declare `alive/<name>` (the service is ready) and serve `<name>/info`; what it
+        made to start is kept out of the garbage collector's way from now on."""
+        keep_start_up()
         info = _encode_info(self.name)
         self.serve(self.keys.info(self.name), lambda request: Reply(info, JSON), workers=1)
         self._declared.append(self.session.liveliness().declare_token(self.keys.alive(self.name)))

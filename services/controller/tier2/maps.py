@@ -11,6 +11,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from common.records import RegionExit
 from services.controller.tier2.grid import GridMap
 from services.controller.tier2.params import CostParams, ModelPlannerParams
 from services.spatial_model.queries import ModelIndex
@@ -200,14 +201,22 @@ def skeleton_edges(
     """Every skeleton edge as (a, b, exit of a toward b, exit of b toward a, length of
     centre a -> exit -> exit -> centre b), taking the pair of exits that is shortest."""
     regions = index.model.regions
+    # each region's exits by the region they lead to, in their order: an edge then looks
+    # only at its own exits, not at every exit of both regions
+    toward: list[dict[int, list[RegionExit]]] = []
+    for region in regions:
+        by_to: dict[int, list[RegionExit]] = {}
+        for e in region.exits:
+            by_to.setdefault(e.to, []).append(e)
+        toward.append(by_to)
     out = []
     for a, b in index.model.skeleton:
         if a >= len(regions) or b >= len(regions):
             continue
         ra, rb = regions[a], regions[b]
         best: tuple[float, tuple[float, float], tuple[float, float]] | None = None
-        for ea in (e for e in ra.exits if e.to == b):
-            for eb in (e for e in rb.exits if e.to == a):
+        for ea in toward[a].get(b, ()):
+            for eb in toward[b].get(a, ()):
                 length = (
                     math.hypot(ea.x - ra.x, ea.y - ra.y)
                     + math.hypot(eb.x - ea.x, eb.y - ea.y)
