@@ -38,6 +38,10 @@ def _level(profile: WhyProfile, name: str, value: float) -> str:
     return LEVELS[min(table.index(value), 2)]
 
 
+#: Texts whose grades an Aggregate remembers at most.
+GRADES_KEPT = 20_000
+
+
 @dataclass
 class Aggregate:
     profile: WhyProfile = field(default_factory=load_profile)
@@ -48,11 +52,14 @@ class Aggregate:
     levels: dict[str, Counter[str]] = field(default_factory=lambda: defaultdict(Counter))
     #: Raw values for the histograms.
     values: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
+    #: Texts graded already (most sentences recur); bounded by GRADES_KEPT.
     _grade_cache: dict[str, float] = field(default_factory=dict)
 
     def _grade(self, text: str) -> float:
         grade = self._grade_cache.get(text)
         if grade is None:
+            if len(self._grade_cache) >= GRADES_KEPT:
+                self._grade_cache.clear()  # start afresh: the grades are the same
             grade = self._grade_cache[text] = coleman_liau(text)
         return grade
 
