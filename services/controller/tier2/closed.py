@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
 from services.controller.tier2.grid import GridMap
+from services.controller.tier2.maps import add_discs
 from services.controller.tier2.params import ClosedParams
 
 Point = tuple[float, float]
@@ -65,15 +65,7 @@ class ClosedWays:
         if self.radius == 0 or self.params.cost == 0:
             return
         pts = np.array(self.points, dtype=np.float64)
-        _add_unseen_discs(
-            base,
-            grid.observed,
-            *grid.frame,
-            pts[:, 0].copy(),
-            pts[:, 1].copy(),
-            self.radius,
-            self.params.cost,
-        )
+        add_discs(base, grid, pts, self.radius, self.params.cost, skip=grid.observed, once=True)
 
 
 def passes_within(route: FloatArray, point: Point) -> float:
@@ -106,34 +98,3 @@ def blocking_point(grid: GridMap, a: Point, b: Point, radius: float) -> Point:
         if d < radius * 0.5:
             break
     return at
-
-
-@numba.njit(cache=True, nogil=True)
-def _add_unseen_discs(
-    out: CostArray,
-    observed: npt.NDArray[np.bool_],
-    nx: int,
-    ny: int,
-    x0: float,
-    y0: float,
-    cell: float,
-    xs: FloatArray,
-    ys: FloatArray,
-    r: float,
-    value: float,
-) -> None:
-    """`value` added once to every unblocked, unseen cell within `r` of any of the points."""
-    hit = np.zeros(nx * ny, dtype=np.bool_)
-    for k in range(xs.shape[0]):
-        i0 = max(math.floor((xs[k] - r - x0) / cell), 0)
-        i1 = min(math.floor((xs[k] + r - x0) / cell) + 1, nx)
-        j0 = max(math.floor((ys[k] - r - y0) / cell), 0)
-        j1 = min(math.floor((ys[k] + r - y0) / cell) + 1, ny)
-        for j in range(j0, j1):
-            cy = y0 + (j + 0.5) * cell - ys[k]
-            for i in range(i0, i1):
-                cx = x0 + (i + 0.5) * cell - xs[k]
-                t = j * nx + i
-                if cx * cx + cy * cy <= r * r and out[t] >= 0 and not observed[t] and not hit[t]:
-                    hit[t] = True
-                    out[t] += value

@@ -101,7 +101,11 @@ def _add_discs(
     ys: FloatArray,
     r: float,
     value: float,
+    skip: npt.NDArray[np.bool_],
+    once: bool,
 ) -> None:
+    hit = np.zeros(nx * ny if once else 0, dtype=np.bool_)
+    masked = skip.shape[0] > 0
     for k in range(xs.shape[0]):
         i0 = max(math.floor((xs[k] - r - x0) / cell), 0)
         i1 = min(math.floor((xs[k] + r - x0) / cell) + 1, nx)
@@ -112,25 +116,40 @@ def _add_discs(
             for i in range(i0, i1):
                 cx = x0 + (i + 0.5) * cell - xs[k]
                 t = j * nx + i
-                if cx * cx + cy * cy <= r * r and out[t] >= 0:
-                    out[t] += value
+                if not (cx * cx + cy * cy <= r * r and out[t] >= 0) or (masked and skip[t]):
+                    continue
+                if once:
+                    if hit[t]:
+                        continue
+                    hit[t] = True
+                out[t] += value
+
+
+_NO_SKIP = np.zeros(0, dtype=np.bool_)
 
 
 def add_discs(
-    base: CostArray, grid: GridMap, points: FloatArray, radius: float, value: float
+    base: CostArray,
+    grid: GridMap,
+    points: FloatArray,
+    radius: float,
+    value: float,
+    *,
+    skip: npt.NDArray[np.bool_] | None = None,
+    once: bool = False,
 ) -> None:
-    """Add `value` per metre to the unblocked cells within `radius` of each point."""
+    """Add `value` per metre to the unblocked cells within `radius` of each point (a cell
+    within several discs gets it from each; with `once`, once), but not to those `skip`
+    holds (one flag per cell)."""
     _add_discs(
         base,
-        grid.nx,
-        grid.ny,
-        grid.x0,
-        grid.y0,
-        grid.cell,
+        *grid.frame,
         points[:, 0].copy(),
         points[:, 1].copy(),
         radius,
         value,
+        _NO_SKIP if skip is None else skip,
+        once,
     )
 
 
