@@ -67,6 +67,9 @@ def test_a_shorter_scan_sees_only_with_the_beams_it_has() -> None:
     sight = TrailSight.of(ragged, LASER)
     for target in [(26.0, 5.0), (28.0, 8.0), (24.0, 2.0), (3.0, 3.0), (10.0, 9.0)]:
         assert sight.first_seeing(*target, 0.05) == first_one_by_one(ragged, *target, 0.05)
+    # nothing is padded: a sight holds as many endpoints as its scans have ranges
+    held = sum(block.ex.size for block in sight.blocks)
+    assert held == sum(len(m.ranges) for m in ragged.markers)
 
 
 def test_a_trail_the_next_revision_still_holds_is_not_worked_out_again() -> None:

@@ -13,8 +13,7 @@ from common.records import LaserGeometry, Marker, Trail
 from services.controller.advisors.base import FloatArray
 from services.controller.perception import Scan
 
-#: Markers judged at once: a trail that sees the target early stops after one block, and
-#: no array grows past this many x the beams.
+#: Markers judged at once: a trail that sees the target early stops after one block.
 MARKERS_AT_ONCE = 16
 
 
@@ -32,43 +31,64 @@ def marker_scan(m: Marker, laser: LaserGeometry) -> Scan:
 
 
 @dataclass(frozen=True)
-class TrailSight:
-    """One trail's markers as arrays: positions, every beam's endpoint and its length from
-    the marker (one row per marker)."""
+class _Block:
+    """Consecutive markers with scans of one length (at most MARKERS_AT_ONCE): their
+    positions, every beam's endpoint and its length from the marker, a row per marker."""
 
+    first: int
     xs: FloatArray
     ys: FloatArray
     ex: FloatArray
     ey: FloatArray
     reach: FloatArray
 
+    def first_seeing(self, bx: float, by: float, epsilon: float) -> int:
+        ab = np.array([math.hypot(bx - x, by - y) for x, y in zip(self.xs, self.ys, strict=True)])
+        be = np.hypot(self.ex - bx, self.ey - by)
+        hits = np.flatnonzero(((ab.reshape(-1, 1) + be - self.reach) < epsilon).any(axis=1))
+        return self.first + int(hits[0]) if len(hits) else -1
+
+
+def _block(first: int, scans: list[Scan]) -> _Block:
+    ends = [scan.endpoints for scan in scans]
+    ex = np.array([e[0] for e in ends]).reshape(len(scans), -1)
+    ey = np.array([e[1] for e in ends]).reshape(len(scans), -1)
+    reach = np.array([np.hypot(e[0] - s.x, e[1] - s.y) for e, s in zip(ends, scans, strict=True)])
+    xs = np.array([s.x for s in scans], dtype=np.float64)
+    ys = np.array([s.y for s in scans], dtype=np.float64)
+    return _Block(first, xs, ys, ex, ey, reach.reshape(len(scans), -1))
+
+
+@dataclass(frozen=True)
+class TrailSight:
+    """One trail's markers in blocks. A model from elsewhere may hold scans of any length:
+    a block holds scans of one length only, so nothing is padded and a sight is never
+    larger than the scans it is made of."""
+
+    xs: FloatArray
+    ys: FloatArray
+    blocks: tuple[_Block, ...]
+
     @classmethod
     def of(cls, trail: Trail, laser: LaserGeometry) -> TrailSight:
         scans = [marker_scan(m, laser) for m in trail.markers]
-        # Rows are as long as the longest scan; a shorter one (a model from elsewhere may
-        # hold any) is padded with NaN, which no comparison counts as seen.
-        beams = max((scan.n for scan in scans), default=0)
-        ex, ey, reach = (np.full((len(scans), beams), np.nan) for _ in range(3))
-        for k, scan in enumerate(scans):
-            ends = scan.endpoints
-            ex[k, : scan.n], ey[k, : scan.n] = ends
-            reach[k, : scan.n] = np.hypot(ends[0] - scan.x, ends[1] - scan.y)
+        blocks: list[_Block] = []
+        lo = 0
+        for k in range(1, len(scans) + 1):
+            if k == len(scans) or k - lo == MARKERS_AT_ONCE or scans[k].n != scans[lo].n:
+                blocks.append(_block(lo, scans[lo:k]))
+                lo = k
         xs = np.array([m.x for m in trail.markers], dtype=np.float64)
         ys = np.array([m.y for m in trail.markers], dtype=np.float64)
-        return cls(xs, ys, ex, ey, reach)
+        return cls(xs, ys, tuple(blocks))
 
     def first_seeing(self, bx: float, by: float, epsilon: float) -> int:
         """The first marker whose scan sees B (Scan.can_see_point, the same arithmetic
         element by element, so the same answer), or -1."""
-        for lo in range(0, len(self.xs), MARKERS_AT_ONCE):
-            hi = lo + MARKERS_AT_ONCE
-            xs, ys = self.xs[lo:hi], self.ys[lo:hi]
-            ab = np.array([math.hypot(bx - x, by - y) for x, y in zip(xs, ys, strict=True)])
-            ab = ab.reshape(-1, 1)
-            be = np.hypot(self.ex[lo:hi] - bx, self.ey[lo:hi] - by)
-            hits = np.flatnonzero(((ab + be - self.reach[lo:hi]) < epsilon).any(axis=1))
-            if len(hits):
-                return lo + int(hits[0])
+        for block in self.blocks:
+            j = block.first_seeing(bx, by, epsilon)
+            if j >= 0:
+                return j
         return -1
 
 
