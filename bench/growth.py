@@ -3,8 +3,8 @@
 The whole paper230 tour of hunter-10 in process (controller, simulator and learner, no
 Zenoh), in buckets of 23 targets: the deciding thread's CPU per decision (median, p99), the
 learner's CPU per learned target (median, p99), and what moving the model costs a target
-(its MessagePack's size, encoding and decoding it, indexing it for the Advisors). Issue 24:
-the pipeline's rate fell through a run because these grew with the model; they should stay
+(its MessagePack's size, encoding it, decoding it as the controller does, indexing it for
+the Advisors). Issue 24: the pipeline's rate fell through a run because these grew with the model; they should stay
 near flat. Thread CPU time, so that another process's load on a shared machine does not show.
 Prints the figures and writes JSON.
 Run: `.venv/bin/python -m bench.growth [--profile plan] [--targets 230]`.
@@ -23,9 +23,9 @@ import msgspec
 
 from bench.results import latency, write_results
 from common.actions import parse_action
-from common.records import SpatialModel
 from services.controller.cycle import DecisionCycle
 from services.controller.mission import Mission
+from services.controller.model_feed import ModelDecoder
 from services.controller.profile import PROFILES, load_controller_profile
 from services.sim.simulator import SimConfig, Simulator
 from services.sim.world import load_world
@@ -54,7 +54,7 @@ def tour(profile_name: str, count: int) -> list[dict[str, Any]]:
         run="bench",
         model=lambda: (keeper.index, keeper.model.revision),
     )
-    decoder = msgspec.msgpack.Decoder(SpatialModel)
+    decoder = ModelDecoder()  # as the controller decodes a model it hears
     buckets: dict[int, dict[str, list[float]]] = {}
     state = sim.state
     while True:

@@ -30,6 +30,31 @@ class _Parts(SpatialModel, tag="spatial_model"):
     trails: list[msgspec.Raw] = msgspec.field(default_factory=list)  # type: ignore[assignment]
 
 
+class ModelDecoder:
+    """Models as the learner publishes them, decoded: a trail the one before held byte for
+    byte is that very Trail (not decoded again, and the Trailer keeps its sights of it)."""
+
+    def __init__(self) -> None:
+        self._parts = msgspec.msgpack.Decoder(_Parts)
+        self._trail = msgspec.msgpack.Decoder(Trail)
+        #: The last model's trails with their encodings (bounded: one model's).
+        self._trails: list[tuple[bytes, Trail]] = []
+
+    def decode(self, payload: bytes) -> SpatialModel:
+        """The model (msgspec's DecodeError or ValidationError if it is none; the trails
+        kept are then those of the model before)."""
+        parts = self._parts.decode(payload)
+        trails = [self._trail_of(t, bytes(raw)) for t, raw in enumerate(parts.trails)]
+        fields = {f: getattr(parts, f) for f in SpatialModel.__struct_fields__}
+        self._trails = trails
+        return SpatialModel(**{**fields, "trails": [t for _, t in trails]})
+
+    def _trail_of(self, t: int, data: bytes) -> tuple[bytes, Trail]:
+        if t < len(self._trails) and self._trails[t][0] == data:
+            return self._trails[t]
+        return data, self._trail.decode(data)
+
+
 class ModelFeed:
     """Subscribes to `spatial_model/update`; the callback only stores the bytes."""
 
@@ -40,11 +65,7 @@ class ModelFeed:
         self._lock = threading.Lock()
         self._pending: bytes | None = None
         self._index: ModelIndex | None = None
-        self._parts = msgspec.msgpack.Decoder(_Parts)
-        self._trail = msgspec.msgpack.Decoder(Trail)
-        #: The current model's trails with their encodings: one the next revision holds
-        #: unchanged is the same Trail, so the Trailer's sights of it are kept.
-        self._trails: list[tuple[bytes, Trail]] = []
+        self._models = ModelDecoder()
         self._revision = msgspec.msgpack.Decoder(_Revision)
         self._subscriber = shell.session.declare_subscriber(
             self.keys.spatial_update, self._on_update
@@ -59,19 +80,11 @@ class ModelFeed:
             revision = self._revision.decode(payload).revision
             if self._index is not None and revision <= self._index.revision:
                 return  # not newer: the rest need not be read
-            parts = self._parts.decode(payload)
-            trails = [self._trail_of(t, bytes(raw)) for t, raw in enumerate(parts.trails)]
+            model = self._models.decode(payload)
         except (msgspec.DecodeError, msgspec.ValidationError) as e:
             log.warning("ignored a bad spatial model: %s", e)
             return
-        fields = {f: getattr(parts, f) for f in SpatialModel.__struct_fields__}
-        self._index = ModelIndex(SpatialModel(**{**fields, "trails": [t for _, t in trails]}))
-        self._trails = trails
-
-    def _trail_of(self, t: int, data: bytes) -> tuple[bytes, Trail]:
-        if t < len(self._trails) and self._trails[t][0] == data:
-            return self._trails[t]
-        return data, self._trail.decode(data)
+        self._index = ModelIndex(model)
 
     def current(self) -> tuple[ModelIndex | None, int | None]:
         """The newest model (decoded here, on the controller's own thread)."""

@@ -16,7 +16,7 @@ from common.records import Marker, Region, SpatialModel, Trail
 from common.requests import MSGPACK, Reply
 from common.shell import Shell, answer
 from common.zenoh_conf import ZenohOptions
-from services.controller.model_feed import ModelFeed
+from services.controller.model_feed import ModelDecoder, ModelFeed
 from services.ops.launch import client, router
 
 
@@ -117,3 +117,25 @@ def test_a_trail_a_newer_revision_still_holds_is_kept_as_it_was(
     index, revision = feed.current()
     assert revision == 3 and index is not None and index.model.trails[1] is third.trails[1]
     feed.close()
+
+
+def test_the_decoder_gives_the_model_a_whole_decode_gives_and_keeps_unchanged_trails() -> None:
+    decoder = ModelDecoder()
+    models = [
+        SpatialModel(revision=1, trails=[trail(1.0)], regions=[Region(x=1.0, y=1.0, r=1.0)]),
+        SpatialModel(revision=2, trails=[trail(1.0), trail(2.0)], learned=["r:1", "r:2"]),
+        SpatialModel(revision=3, trails=[trail(3.0), trail(2.0)]),
+    ]
+    decoded = []
+    for m in models:
+        data = msgspec.msgpack.encode(m)
+        decoded.append(decoder.decode(data))
+        assert decoded[-1] == msgspec.msgpack.decode(data, type=SpatialModel) == m
+    assert decoded[1].trails[0] is decoded[0].trails[0]
+    assert decoded[2].trails[0] is not decoded[1].trails[0]
+    assert decoded[2].trails[1] is decoded[1].trails[1]
+    broken = msgspec.msgpack.encode(SpatialModel(revision=4, trails=[trail(3.0), trail(9.0)]))
+    with pytest.raises(msgspec.ValidationError):
+        decoder.decode(broken.replace(b"theta", b"thetb"))
+    again = decoder.decode(msgspec.msgpack.encode(models[2]))  # what it kept is model 3's
+    assert again.trails[0] is decoded[2].trails[0]
