@@ -4,9 +4,9 @@ The whole paper230 tour of hunter-10 in process (controller, simulator and learn
 Zenoh), in buckets of 23 targets: the deciding thread's CPU per decision (median, p99), the
 learner's CPU per learned target (median, p99), and what moving the model costs a target
 (its MessagePack's size, encoding it, decoding it as the controller does, indexing it for
-the Advisors). Issue 24: the pipeline's rate fell through a run because these grew with the model; they should stay
-near flat. Thread CPU time, so that another process's load on a shared machine does not show.
-Prints the figures and writes JSON.
+the Advisors). Issue 24: the pipeline's rate fell through a run because these grew with the
+model; they should stay near flat. Thread CPU time, so that another process's load on a
+shared machine does not show. Prints the figures and writes JSON.
 Run: `.venv/bin/python -m bench.growth [--profile plan] [--targets 230]`.
 """
 
