@@ -81,24 +81,18 @@ class SimClient:
         is gone, pause until it is back, put the robot back where the decision was made if it
         came back fresh, and try again."""
         before = self._last
-        told = meanwhile
-
-        def once() -> None:
-            """`meanwhile`, the first time the request is sent (a retry tells nothing again:
-            the controller's would publish its record twice)."""
-            nonlocal told
-            if told is not None:
-                call, told = told, None
-                call()
-
+        request = msgspec.msgpack.encode(action)
         while True:
             try:
-                data = self._get(self.keys.sim_act, msgspec.msgpack.encode(action), once)
+                data = self._get(self.keys.sim_act, request, meanwhile)
                 result = msgspec.msgpack.decode(data, type=ActResult)
                 self._last = result.state
                 return result
             except SimGone:
                 log.warning("the simulator stopped answering; pausing")
+            # `meanwhile` ran with the first request: a retry tells nothing again (the
+            # controller's would publish its record twice)
+            meanwhile = None
             self.wait()
             try:
                 now = self.sense()

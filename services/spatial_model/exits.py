@@ -87,11 +87,6 @@ class RegionGrid:
         return out
 
 
-def members(regions: list[Region], trace: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
-    """For each trace point, the first region strictly containing it (|p - C| < r), or -1."""
-    return RegionGrid(regions).members(trace)
-
-
 #: Crossings remembered at most by a `Crossings` (then it starts afresh).
 CROSSINGS_KEPT = 200_000
 

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from common.records import Region, RegionExit
-from services.spatial_model.exits import Crossings, crossing, learn_exits, members
+from services.spatial_model.exits import Crossings, RegionGrid, crossing, learn_exits
 
 _regions = st.lists(
     st.builds(
@@ -88,15 +88,15 @@ def test_members_finds_the_region_comparing_with_every_one_finds(
 ) -> None:
     for walk in walks:
         trace = _trace(*walk)
-        assert members(regions, trace).tolist() == _members_one_by_one(regions, trace)
+        assert RegionGrid(regions).members(trace).tolist() == _members_one_by_one(regions, trace)
 
 
 def test_members_of_points_on_and_beside_a_boundary() -> None:
     region = Region(x=0.3, y=-0.7, r=1.0)
     on = np.array([(1.3, -0.7), (0.3, 0.3), (1.2999999, -0.7), (1.3000001, -0.7), (-2.0, 5.0)])
-    assert members([region], on).tolist() == _members_one_by_one([region], on)
-    assert members([], on).tolist() == [-1] * len(on)
-    assert members([region], np.zeros((0, 2))).tolist() == []
+    assert RegionGrid([region]).members(on).tolist() == _members_one_by_one([region], on)
+    assert RegionGrid([]).members(on).tolist() == [-1] * len(on)
+    assert RegionGrid([region]).members(np.zeros((0, 2))).tolist() == []
 
 
 @settings(max_examples=80, deadline=None)
