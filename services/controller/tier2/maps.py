@@ -5,7 +5,7 @@ exits, trails, conveyors, the skeleton), rasterised onto the grid once per model
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
@@ -214,9 +214,11 @@ def _paint_segments(
                     out[j * nx + i] = value
 
 
-def skeleton_edges(
-    index: ModelIndex,
-) -> list[tuple[int, int, tuple[float, float], tuple[float, float], float]]:
+#: A skeleton edge: (a, b, exit of a toward b, exit of b toward a, length a -> b).
+Edge = tuple[int, int, tuple[float, float], tuple[float, float], float]
+
+
+def skeleton_edges(index: ModelIndex) -> list[Edge]:
     """Every skeleton edge as (a, b, exit of a toward b, exit of b toward a, length of
     centre a -> exit -> exit -> centre b), taking the pair of exits that is shortest."""
     regions = index.model.regions
@@ -257,6 +259,8 @@ class ModelMaps:
     trails: CostArray | None
     conveyors: CostArray | None
     skeleton: CostArray | None
+    #: The revision's skeleton edges (the skeleton planner's graph), worked out once.
+    edges: list[Edge] = field(default_factory=list)
 
 
 def _buffer(old: CostArray | None, n: int) -> CostArray:
@@ -327,7 +331,7 @@ def model_maps(
         _paint_segments(
             skeleton, *args, np.array(pieces, dtype=np.float64), params.skeleton_width, 1.0
         )
-    return ModelMaps(key, regions, trails, conveyors, skeleton)
+    return ModelMaps(key, regions, trails, conveyors, skeleton, edges)
 
 
 def _conveyor_map(

@@ -103,9 +103,12 @@ class Planner:
             add_discs(base, grid, points, replan.strike_radius, replan.strike_cost)
         if closed is not None:
             closed.penalise(base, grid)
-        fields = objective_fields(self._model_maps(grid, index), self.params.vote.planners)
+        maps = self._model_maps(grid, index)
+        fields = objective_fields(maps, self.params.vote.planners)
         fields |= crowd_planners.fields(self.crowd, grid, self.params.vote.planners, here, goal)
-        request = Problem(grid, here, goal, base, fields, lethal, self.params, self.searcher, index)
+        request = Problem(
+            grid, here, goal, base, fields, lethal, self.params, self.searcher, index, maps.edges
+        )
         full = reason in self.params.vote.full_vote_on
         candidates = gather(request, None if full else ("distance",))
         chosen = vote(candidates, self.rng)

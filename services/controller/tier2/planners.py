@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from services.controller.tier2.grid import GridMap
-from services.controller.tier2.maps import ModelMaps, skeleton_edges
+from services.controller.tier2.maps import Edge, ModelMaps, skeleton_edges
 from services.controller.tier2.params import Tier2Params
 from services.controller.tier2.route import Route, build_route
 from services.controller.tier2.search import Searcher, path_integral
@@ -55,6 +55,8 @@ class Problem:
     params: Tier2Params
     searcher: Searcher
     index: ModelIndex | None = None
+    #: The index's skeleton edges, when worked out already (with its maps).
+    edges: list[Edge] | None = None
     #: A* work, for the benchmarks: planner -> nodes expanded.
     expanded: dict[str, int] = field(default_factory=dict)
 
@@ -197,7 +199,7 @@ def _skeleton_cells(request: Problem) -> IntArray | None:
     index = request.index
     if index is None:
         return None
-    edges = skeleton_edges(index)
+    edges = request.edges if request.edges is not None else skeleton_edges(index)
     graph: dict[int, list[tuple[int, float, list[tuple[float, float]]]]] = {}
     for a, b, xa, xb, length in edges:
         graph.setdefault(a, []).append((b, length, [xa, xb]))
