@@ -127,10 +127,12 @@ def learn_exits(
 
     def add(region: int, point: Point, to: int) -> None:
         kept = ways.setdefault((region, to), [])
-        if any(math.hypot(x - point[0], y - point[1]) < merge for x, y in kept):
-            return  # the same way out, seen again (and exact duplicates)
-        kept.append((float(point[0]), float(point[1])))
-        regions[region].exits.append(RegionExit(float(point[0]), float(point[1]), int(to)))
+        px, py = point
+        for x, y in kept:  # a plain loop: this runs for every crossing of every trace
+            if math.hypot(x - px, y - py) < merge:
+                return  # the same way out, seen again (and exact duplicates)
+        kept.append((float(px), float(py)))
+        regions[region].exits.append(RegionExit(float(px), float(py), int(to)))
 
     lengths = [len(t) for t in traces]
     if not regions or not sum(lengths):
