@@ -38,6 +38,11 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     stuck_margin: float
     patience: int
     impatient_for: int
+    #: A motion that keeps someone at least as far off, moment by moment, as standing would
+    #: is not vetoed for them (stepping out of the way of someone walking up); checked every
+    #: `escape_step` s of the motion.
+    escape: bool
+    escape_step: float
 
 
 class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

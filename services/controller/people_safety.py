@@ -8,7 +8,9 @@ on at their perceived velocity, then the robot stands for a while deciding again
 walking on must not reach it then either). A turn in place does not move the body, but it
 is vetoed when even the shortest move along its new heading would be. The pause is never
 vetoed: standing still is always left. An action that keeps the robot as far as it is from
-someone already too close is no worse than standing, so only getting closer is vetoed.
+someone already too close is no worse than standing, so only getting closer is vetoed; and
+so is one that, moment by moment, keeps someone walking up to the robot at least as far off
+as standing there would (the robot may step out of their way: standing, they walk up to it).
 
 GiveWay mandates a pause when someone's path crosses the robot's way ahead, and a step
 aside (the smallest right turn: keep right) when someone comes head on.
@@ -72,6 +74,55 @@ def move_clearance(
     return np.asarray(np.minimum(moving, standing))
 
 
+def _track(
+    x: float,
+    y: float,
+    heading: float,
+    distance: float,
+    start: float,
+    times: FloatArray,
+    p: SafetyParams,
+) -> FloatArray:
+    """The robot's centre at `times` (k, 2): standing until `start`, then moving `distance`
+    along `heading` at its pace, then standing."""
+    travelled = np.clip((times - start) * p.speed, 0.0, distance)
+    return np.stack([x + travelled * math.cos(heading), y + travelled * math.sin(heading)], 1)
+
+
+def no_worse_than_standing(
+    x: float,
+    y: float,
+    heading: float,
+    distance: float,
+    start: float,
+    xy: FloatArray,
+    v: FloatArray,
+    p: SafetyParams,
+    touch: float,
+) -> npt.NDArray[np.bool_]:
+    """Per person, whether the motion is no worse than standing still for them over it and
+    the dwell after it (sampled every `p.escape_step` s): until they would come closest to a
+    standing robot it keeps at least as far from them at every moment, it never comes
+    closer than that closest, and it keeps the bodies apart (centres `touch` m). Beyond
+    that moment a straight-line prediction walks them through the standing robot, which
+    people do not do: only the closest counts there."""
+    span = start + distance / p.speed + p.dwell
+    times = np.linspace(0.0, span, max(2, math.ceil(span / p.escape_step) + 1))
+    robot = _track(x, y, heading, distance, start, times, p)  # (k, 2)
+    them = xy[:, None, :] + v[:, None, :] * times[None, :, None]  # (m, k, 2)
+    moving = np.hypot(*(them - robot[None, :, :]).transpose(2, 0, 1))
+    still = np.hypot(them[:, :, 0] - x, them[:, :, 1] - y)
+    nearest = still.argmin(axis=1)
+    until = np.arange(len(times))[None, :] <= nearest[:, None]
+    ahead = np.all((moving >= still - 1e-9) | ~until, axis=1)
+    # The least distances exactly (sampling would miss a touch between samples).
+    here = np.array([x, y])
+    turning = closest(here - xy, -v, start)  # it stands while it turns
+    least = np.minimum(move_clearance(x, y, heading, distance, start, xy, v, p), turning)
+    least_still = closest(here - xy, -v, span)
+    return np.asarray(ahead & (least >= least_still - 1e-9) & (least > touch))
+
+
 def people_vetoes(
     x: float,
     y: float,
@@ -101,7 +152,12 @@ def people_vetoes(
         gap = move_clearance(x, y, heading, distance, start, xy, v, p)
         # The longer the motion, the less its prediction of people holds: the margin grows.
         safe = robot_radius + p.person_radius + p.margin + p.growth * (start + distance / p.speed)
-        if np.any((gap < safe) & (gap < now - 1e-6)):
+        closer = (gap < safe) & (gap < now - 1e-6)
+        if np.any(closer) and p.escape:
+            touch = robot_radius + p.person_radius
+            escapes = no_worse_than_standing(x, y, heading, distance, start, xy, v, p, touch)
+            closer &= ~escapes
+        if np.any(closer):
             vetoes[name] = AVOID_PEOPLE
     return vetoes
 

@@ -19,6 +19,7 @@ from services.controller.people_safety import (
     AVOID_PEOPLE,
     closest,
     give_way,
+    no_worse_than_standing,
     people_vetoes,
 )
 
@@ -97,6 +98,52 @@ def test_moving_away_from_someone_already_too_close_is_allowed() -> None:
     assert vetoed(people, theta=math.pi) == list(MOVES)
     assert "right:1" in vetoed(people, TURNS, theta=math.pi)
     assert "left:4" not in vetoed(people, TURNS, theta=math.pi)
+
+
+def test_the_robot_may_step_out_of_the_way_of_someone_walking_up_from_the_side() -> None:
+    # Someone 1.5 m to the right walking straight at the robot at 1 m/s: standing, they reach
+    # it in under a second. Without the escape only the moves that end beyond the margin
+    # (1.6 m and more) go; with it 0.8 m goes too, each moment farther from them than
+    # standing. 0.4 m is not enough (they would touch it), nor is any turn (it would stand
+    # in their way while it turns), and turning towards them stays vetoed.
+    people = seen((0.0, -1.5, math.pi / 2, 1.0))
+    every = TABLE.names
+    without = msgspec.structs.replace(P, escape=False)
+    before = people_vetoes(0, 0, 0, every, people, TABLE, without)
+    assert sorted(a for a in before if a.startswith("forward")) == [
+        "forward:1",
+        "forward:2",
+        "forward:3",
+    ]
+    now = people_vetoes(0, 0, 0, every, people, TABLE, P)
+    assert sorted(a for a in now if a.startswith("forward")) == ["forward:1", "forward:2"]
+    assert {"right:1", "right:2", "right:3", "right:4", "left:1"} <= set(now)
+
+
+def test_stepping_aside_never_counts_as_escaping_a_walker_it_would_meet() -> None:
+    # Head on, 4 m ahead at 1 m/s: a long move toward them is worse than standing (they are
+    # met sooner), so the escape does not apply and it stays vetoed.
+    people = seen((4.0, 0.0, math.pi, 1.0))
+    assert vetoed(people) == ["forward:4", "forward:5"]
+    # Someone catching up from 1 m behind at 1.2 m/s would, predicted straight on, walk into
+    # the robot whatever it did within the dwell: no move forward is taken as an escape.
+    behind = seen((-1.0, 0.0, 0.0, 1.2))
+    assert vetoed(behind) == list(MOVES)
+
+
+def test_no_worse_than_standing_compares_moment_by_moment_up_to_their_closest() -> None:
+    xy = np.array([[0.0, -1.5], [3.0, 0.0]])
+    v = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    touch = 0.2794 + P.person_radius
+    # Driving 1.6 m east: away from the first (walking north at it) at every moment, and
+    # toward the second (walking west at it).
+    got = no_worse_than_standing(0.0, 0.0, 0.0, 1.6, 0.0, xy, v, P, touch)
+    assert got.tolist() == [True, False]
+    # Standing, the first would walk into the robot; a move of 0.2 m leaves it in their way.
+    assert no_worse_than_standing(0.0, 0.0, 0.0, 0.2, 0.0, xy, v, P, touch).tolist() == [
+        False,
+        False,
+    ]
 
 
 def test_nobody_perceived_vetoes_nothing() -> None:
