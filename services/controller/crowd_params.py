@@ -36,6 +36,8 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     wait_margin: float
     stuck_after: int
     stuck_margin: float
+    #: Hemmed in, the people round the robot are taken as standing where they are.
+    stuck_still: bool
     patience: int
     impatient_for: int
     #: A motion that keeps someone at least as far off, moment by moment, as standing would
@@ -43,6 +45,8 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: `escape_step` s of the motion.
     escape: bool
     escape_step: float
+    #: AvoidPeople's margin grows by this (s) times a person's speed towards the robot.
+    approach_gain: float
 
 
 class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

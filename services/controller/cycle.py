@@ -280,8 +280,8 @@ class DecisionCycle:
         self, scan: Scan, actions: tuple[str, ...], people: PeopleSeen | None
     ) -> dict[str, str]:
         """AvoidPeople's vetoes; hemmed in for long (every move forward vetoed, decision
-        after decision), with the least margin, so that people standing round the robot do
-        not keep it there for ever."""
+        after decision), with the least margin and the people taken as standing, so that
+        people pressed round the robot do not keep it there for ever."""
         rules = self.people_rules
         if rules is None or not rules.avoid or people is None or not people.people:
             self.hemmed = 0
@@ -289,10 +289,12 @@ class DecisionCycle:
         table = self.profile.actions
         radius = self.profile.robot_radius
         safety = people_control().safety
-        if self.hemmed >= safety.stuck_after:
+        hemmed = self.hemmed >= safety.stuck_after
+        if hemmed:
             safety = msgspec.structs.replace(safety, margin=safety.stuck_margin, growth=0.0)
+        still = hemmed and safety.stuck_still
         near = people_vetoes(
-            scan.x, scan.y, scan.theta, actions, people, table, safety, robot_radius=radius
+            scan.x, scan.y, scan.theta, actions, people, table, safety, radius, still
         )
         moves = [a for a in actions if parse_action(a).kind == "forward"]
         self.hemmed = self.hemmed + 1 if all(a in near for a in moves) else 0

@@ -132,13 +132,24 @@ def people_vetoes(
     table: ActionSet,
     params: SafetyParams | None = None,
     robot_radius: float = ROBOT_RADIUS,
+    still: bool = False,
 ) -> dict[str, str]:
-    """The candidates AvoidPeople vetoes, each mapped to its name."""
+    """The candidates AvoidPeople vetoes, each mapped to its name; `still`: take everyone
+    as standing where they are (people pressed round a hemmed-in robot are stopped by it,
+    whatever way they face)."""
     p = params or people_control().safety
     if people is None or not people.people:
         return {}
     xy, v = _people(people)
+    if still:
+        v = np.zeros_like(v)
     now = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
+    # Someone walking towards the robot gets a wider berth, the faster the wider.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        towards = np.where(
+            now > 0, -((xy[:, 0] - x) * v[:, 0] + (xy[:, 1] - y) * v[:, 1]) / now, 0.0
+        )
+    berth = p.approach_gain * np.maximum(towards, 0.0)
     vetoes: dict[str, str] = {}
     for name in candidates:
         action = parse_action(name)
@@ -151,7 +162,13 @@ def people_vetoes(
             heading, start, distance = theta + turn, abs(turn) / p.turn_rate, table.forward[0]
         gap = move_clearance(x, y, heading, distance, start, xy, v, p)
         # The longer the motion, the less its prediction of people holds: the margin grows.
-        safe = robot_radius + p.person_radius + p.margin + p.growth * (start + distance / p.speed)
+        safe = (
+            robot_radius
+            + p.person_radius
+            + p.margin
+            + p.growth * (start + distance / p.speed)
+            + berth
+        )
         closer = (gap < safe) & (gap < now - 1e-6)
         if np.any(closer) and p.escape:
             touch = robot_radius + p.person_radius
@@ -204,11 +221,12 @@ def yielding(
         return Yielding("right:1", "keep_right", tuple(int(i) for i in ids[head_on]))
     crossing = conflict & (angle >= p.crossing)
     if crossing.any():
-        # Waiting helps only if, the robot standing, they keep clear of it as they pass:
-        # someone who would walk up to a standing robot is no crossing to wait for.
+        # Waiting helps only if, the robot standing, everyone walking keeps clear of it
+        # meanwhile: someone who would walk up to a standing robot is no crossing to wait
+        # for, and nor is one whose wait would leave another walking into it.
         standing = closest(np.array([x, y]) - xy, -v, p.horizon)
         clear = robot_radius + p.person_radius + p.wait_margin
-        if np.all(standing[crossing] >= clear):
+        if np.all(standing[crossing | walking] >= clear):
             return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
     return None
 

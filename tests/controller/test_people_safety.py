@@ -146,6 +146,28 @@ def test_no_worse_than_standing_compares_moment_by_moment_up_to_their_closest() 
     ]
 
 
+def test_hemmed_in_the_people_pressed_round_are_taken_as_standing() -> None:
+    # Two people pressed against the robot (0.17 m body to body), ahead and to its right,
+    # walking at it at 0.3 m/s: predicted walking on, every motion brings one of them closer
+    # (the long left turn lets them walk 0.4 m while it turns). Taken as standing, as people
+    # stopped by the robot are, the long left turn and a step along it go: room to move off.
+    people = seen((0.75, 0.0, math.pi, 0.3), (0.0, -0.75, math.pi / 2, 0.3))
+    every = TABLE.names
+    assert "left:4" in people_vetoes(0, 0, 0, every, people, TABLE, P)
+    still = people_vetoes(0, 0, 0, every, people, TABLE, P, still=True)
+    assert "left:4" not in still
+    assert set(MOVES) <= set(still)  # still never into the one ahead
+
+
+def test_the_robot_does_not_wait_while_someone_else_walks_into_it() -> None:
+    crossing = (2.0, -2.0, math.pi / 2, 1.0)
+    assert give_way(0.0, 0.0, 0.0, seen(crossing), TABLE) == "pause"
+    # Someone catching up from 1.5 m behind would walk into a robot that waited: no wait.
+    assert give_way(0.0, 0.0, 0.0, seen(crossing, (-1.5, 0.0, 0.0, 1.0)), TABLE) is None
+    # Someone walking by 3 m off keeps clear of it: the wait stands.
+    assert give_way(0.0, 0.0, 0.0, seen(crossing, (-1.5, 3.0, 0.0, 1.0)), TABLE) == "pause"
+
+
 def test_nobody_perceived_vetoes_nothing() -> None:
     assert people_vetoes(0, 0, 0, MOVES, None, TABLE, P) == {}
     assert give_way(0, 0, 0, PeopleSeen(time=0.0), TABLE) is None

@@ -13,6 +13,7 @@ import numpy as np
 from common.actions import parse_action
 from common.people import PeopleSeen, PersonSeen
 from common.records import DecisionRecord
+from services.controller.crowd_params import people_control
 from services.controller.cycle import DecisionCycle, without_people
 from services.controller.drive import Hooks, drive
 from services.controller.mission import Mission
@@ -166,3 +167,19 @@ def test_tier_twos_grid_leaves_out_the_beams_that_end_on_people() -> None:
     filtered = without_people(crowded, seen((7.2, 10.0, 0.0, 0.0)), 0.45)
     gone = np.isnan(filtered.ranges)
     assert gone[ahead - 3 : ahead + 4].all() and gone.sum() == 7
+
+
+def test_hemmed_in_for_long_the_robot_gets_room_to_move_off() -> None:
+    # Two people pressed against the robot ahead and to its right, walking at it: every
+    # motion is vetoed (the robot waits). Once hemmed in for `stuck_after` decisions, they are
+    # taken as standing where they are, and the long turn to the left is free.
+    cycle = DecisionCycle(SOCIAL, seed=1)
+    scan = scan_in(ROOM, 10, 10, 0.0)
+    pressed = seen((10.75, 10.0, math.pi, 0.3), (10.0, 9.25, math.pi / 2, 0.3))
+    stuck_after = people_control().safety.stuck_after
+    for _ in range(stuck_after):
+        d = cycle.decide(scan, (15, 10), people=pressed)
+        assert d.action == "pause" and d.vetoes.get("left:4") == "AvoidPeople"
+    d = cycle.decide(scan, (15, 10), people=pressed)
+    assert "left:4" not in d.vetoes
+    assert all(d.vetoes.get(f"forward:{k}") == "AvoidPeople" for k in range(1, 6))
