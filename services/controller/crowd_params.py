@@ -45,8 +45,6 @@ class SafetyParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     #: `escape_step` s of the motion.
     escape: bool
     escape_step: float
-    #: AvoidPeople's margin grows by this (s) times a person's speed towards the robot.
-    approach_gain: float
 
 
 class CrowdPlannerParams(msgspec.Struct, frozen=True, forbid_unknown_fields=True):

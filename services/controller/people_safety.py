@@ -144,12 +144,6 @@ def people_vetoes(
     if still:
         v = np.zeros_like(v)
     now = np.hypot(xy[:, 0] - x, xy[:, 1] - y)
-    # Someone walking towards the robot gets a wider berth, the faster the wider.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        towards = np.where(
-            now > 0, -((xy[:, 0] - x) * v[:, 0] + (xy[:, 1] - y) * v[:, 1]) / now, 0.0
-        )
-    berth = p.approach_gain * np.maximum(towards, 0.0)
     vetoes: dict[str, str] = {}
     for name in candidates:
         action = parse_action(name)
@@ -162,13 +156,7 @@ def people_vetoes(
             heading, start, distance = theta + turn, abs(turn) / p.turn_rate, table.forward[0]
         gap = move_clearance(x, y, heading, distance, start, xy, v, p)
         # The longer the motion, the less its prediction of people holds: the margin grows.
-        safe = (
-            robot_radius
-            + p.person_radius
-            + p.margin
-            + p.growth * (start + distance / p.speed)
-            + berth
-        )
+        safe = robot_radius + p.person_radius + p.margin + p.growth * (start + distance / p.speed)
         closer = (gap < safe) & (gap < now - 1e-6)
         if np.any(closer) and p.escape:
             touch = robot_radius + p.person_radius
