@@ -227,6 +227,12 @@ class DecisionCycle:
         if mandate in near:
             mandate = None  # Victory abstains rather than drive at someone
         yields = self._yielding(scan, seen)
+        if yields is not None:
+            yield_vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every) | near
+            if yields.action in yield_vetoes and not yields.can_wait:
+                # The step aside is vetoed and waiting would leave someone walking into the
+                # robot: no mandate, the others pick its way under AvoidPeople.
+                yields = None
         guidance = None
         if self.tier_two is not None:
             if self.people_rules is not None:  # the crowd planners plan over what was learned
@@ -241,7 +247,7 @@ class DecisionCycle:
         plan = guidance.plan if guidance is not None else None
         if yields is not None:
             # Giving way comes first: nothing else moves the robot while someone crosses.
-            vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every) | near
+            vetoes = yield_vetoes
             action = yields.action if yields.action not in vetoes else PAUSE
             rule = yields.rule if action == yields.action else "give_way"
             decision = Decision(action, rule, mode, target, every, vetoes, {}, kmax, timings, plan)

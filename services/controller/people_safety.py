@@ -171,11 +171,13 @@ def people_vetoes(
 class Yielding:
     """What GiveWay mandates and why: `give_way` (a pause: someone crosses the robot's way)
     or `keep_right` (the smallest right turn: someone comes head on), and whom it yields to
-    (the detector's ids)."""
+    (the detector's ids). `can_wait`: whether, standing, the robot would keep everyone
+    walking clear of it (a vetoed step aside falls back on a wait only then)."""
 
     action: str
     rule: Literal["give_way", "keep_right"]
     people: tuple[int, ...]
+    can_wait: bool = True
 
 
 def yielding(
@@ -204,18 +206,18 @@ def yielding(
     headings = np.arctan2(v[:, 1], v[:, 0])
     angle = np.degrees(np.abs(np.remainder(headings - theta + np.pi, 2 * np.pi) - np.pi))
     ids = np.array([q.id for q in people.people], dtype=np.int64)
+    # Waiting helps only if, the robot standing, everyone walking keeps clear of it
+    # meanwhile: someone who would walk up to a standing robot is no crossing to wait for,
+    # and nor is one whose wait would leave another walking into it.
+    standing = closest(np.array([x, y]) - xy, -v, p.horizon)
+    clear = robot_radius + p.person_radius + p.wait_margin
+    can_wait = bool(np.all(standing[walking] >= clear))
     head_on = conflict & (angle > p.head_on)
     if head_on.any() and "right:1" in table:
-        return Yielding("right:1", "keep_right", tuple(int(i) for i in ids[head_on]))
+        return Yielding("right:1", "keep_right", tuple(int(i) for i in ids[head_on]), can_wait)
     crossing = conflict & (angle >= p.crossing)
-    if crossing.any():
-        # Waiting helps only if, the robot standing, everyone walking keeps clear of it
-        # meanwhile: someone who would walk up to a standing robot is no crossing to wait
-        # for, and nor is one whose wait would leave another walking into it.
-        standing = closest(np.array([x, y]) - xy, -v, p.horizon)
-        clear = robot_radius + p.person_radius + p.wait_margin
-        if np.all(standing[crossing | walking] >= clear):
-            return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
+    if crossing.any() and can_wait:
+        return Yielding(PAUSE, "give_way", tuple(int(i) for i in ids[crossing]))
     return None
 
 

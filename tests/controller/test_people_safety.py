@@ -173,20 +173,26 @@ def test_nobody_perceived_vetoes_nothing() -> None:
     assert give_way(0, 0, 0, PeopleSeen(time=0.0), TABLE) is None
 
 
-def test_the_shipped_margin_keeps_out_of_intimate_space_and_grows_with_the_move() -> None:
+def test_the_shipped_margin_keeps_off_the_inner_half_of_personal_space_and_grows() -> None:
     shipped = people_control().safety
-    assert shipped.margin == 0.45 and shipped.growth > 0
+    # Between the edges of intimate (0.45 m) and personal space (1.2 m).
+    assert shipped.margin == 0.8 and shipped.growth > 0
     # Someone standing 3 m ahead: the body-to-body gap after a move of d is 3 - d - 0.58.
     people = seen((3.0, 0.0, 0.0, 0.0))
-    # forward:3 (0.8 m) leaves 1.62 m (> 0.45 + 0.15 x 0.8 = 0.57); forward:4 (1.6 m) leaves
-    # 0.82 m (> 0.69); forward:5 (3.2 m) would touch.
-    assert sorted(people_vetoes(0, 0, 0, MOVES, people, TABLE)) == ["forward:5"]
+    # forward:3 (0.8 m) leaves 1.62 m (> 0.8 + 0.15 x 0.8 = 0.92); forward:4 (1.6 m) leaves
+    # 0.82 m (< 0.8 + 0.24 = 1.04); forward:5 (3.2 m) would touch.
+    assert sorted(people_vetoes(0, 0, 0, MOVES, people, TABLE)) == ["forward:4", "forward:5"]
     # With 0.3 m and no growth forward:4 would still go, and forward:5 not.
     assert vetoed(people) == ["forward:5"]
-    # Standing 2.3 m ahead: forward:4 leaves 0.12 m: vetoed both ways; forward:3 leaves 0.92:
-    # fine at 0.3, and at 0.45 + 0.12 = 0.57 too.
-    near = seen((2.3, 0.0, 0.0, 0.0))
-    assert sorted(people_vetoes(0, 0, 0, MOVES, near, TABLE)) == ["forward:4", "forward:5"]
+    # Standing 2.2 m ahead: forward:3 leaves 0.82 m: fine at 0.3, not at 0.8 + 0.12 = 0.92;
+    # forward:2 (0.4 m) leaves 1.22 m (> 0.86); forward:4 leaves 0.02 m: vetoed both ways.
+    near = seen((2.2, 0.0, 0.0, 0.0))
+    assert sorted(people_vetoes(0, 0, 0, MOVES, near, TABLE)) == [
+        "forward:3",
+        "forward:4",
+        "forward:5",
+    ]
+    assert vetoed(near) == ["forward:4", "forward:5"]
 
 
 def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
@@ -198,3 +204,9 @@ def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
     close = seen((0.9, -2.0, math.pi / 2, 1.0))
     assert give_way(0.0, 0.0, 0.0, close, TABLE) is None
     assert give_way(0.0, 0.0, 0.0, close, TABLE, P) == "pause"
+    # Crossing 1.6 m ahead: they pass 1.02 m off, within personal space (the shipped wait
+    # margin is its edge, 1.2 m): no better than picking its way on, so no wait either.
+    assert people_control().safety.wait_margin == 1.2
+    personal = seen((1.6, -2.0, math.pi / 2, 1.0))
+    assert give_way(0.0, 0.0, 0.0, personal, TABLE) is None
+    assert give_way(0.0, 0.0, 0.0, personal, TABLE, P) == "pause"

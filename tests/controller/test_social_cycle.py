@@ -88,8 +88,29 @@ def test_someone_crossing_ahead_makes_the_robot_wait_first_of_all() -> None:
 def test_someone_head_on_makes_the_robot_keep_right() -> None:
     cycle = DecisionCycle(SOCIAL, seed=1)
     scan = scan_in(ROOM, 5, 10, 0.0)
-    d = cycle.decide(scan, (15, 10), people=seen((8.0, 10.0, math.pi, 1.2)))
+    d = cycle.decide(scan, (15, 10), people=seen((9.0, 10.0, math.pi, 1.2)))
     assert (d.action, d.tier, d.yielded_to) == ("right:1", "keep_right", (0,))
+
+
+def test_head_on_too_close_to_step_aside_the_robot_is_not_told_to_wait() -> None:
+    # 3 m ahead at 1.2 m/s: the step to the right is vetoed, and standing they would walk
+    # into the robot, so giving way mandates nothing (no "I waited because someone was
+    # crossing"); what is left is chosen under AvoidPeople.
+    cycle = DecisionCycle(SOCIAL, seed=1)
+    scan = scan_in(ROOM, 5, 10, 0.0)
+    d = cycle.decide(scan, (15, 10), people=seen((8.0, 10.0, math.pi, 1.2)))
+    assert d.tier not in ("give_way", "keep_right") and d.yielded_to == ()
+    assert d.vetoes.get("right:1") == "AvoidPeople"
+
+
+def test_the_robot_drives_out_of_the_way_of_someone_walking_at_its_side() -> None:
+    # Someone 1.5 m to its right walks straight at it: it does not stand in their way.
+    for turn_first in (True, False):
+        cycle = DecisionCycle(SOCIAL, seed=1)
+        cycle.rotate_mode = turn_first
+        scan = scan_in(ROOM, 5, 10, 0.0)
+        d = cycle.decide(scan, (15, 10), people=seen((5.0, 8.5, math.pi / 2, 1.0)))
+        assert parse_action(d.action).kind == "forward" and d.action not in d.vetoes
 
 
 def test_victory_abstains_rather_than_drive_at_someone_standing_in_the_way() -> None:
@@ -172,7 +193,7 @@ def test_tier_twos_grid_leaves_out_the_beams_that_end_on_people() -> None:
 def test_hemmed_in_for_long_the_robot_gets_room_to_move_off() -> None:
     # Two people pressed against the robot ahead and to its right, walking at it: every
     # motion is vetoed (the robot waits). Once hemmed in for `stuck_after` decisions, they are
-    # taken as standing where they are, and the long turn to the left is free.
+    # taken as standing where they are, and it takes the long turn to the left, now free.
     cycle = DecisionCycle(SOCIAL, seed=1)
     scan = scan_in(ROOM, 10, 10, 0.0)
     pressed = seen((10.75, 10.0, math.pi, 0.3), (10.0, 9.25, math.pi / 2, 0.3))
@@ -181,5 +202,4 @@ def test_hemmed_in_for_long_the_robot_gets_room_to_move_off() -> None:
         d = cycle.decide(scan, (15, 10), people=pressed)
         assert d.action == "pause" and d.vetoes.get("left:4") == "AvoidPeople"
     d = cycle.decide(scan, (15, 10), people=pressed)
-    assert "left:4" not in d.vetoes
-    assert all(d.vetoes.get(f"forward:{k}") == "AvoidPeople" for k in range(1, 6))
+    assert d.action == "left:4" and "left:4" not in d.vetoes
