@@ -210,3 +210,23 @@ def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
     personal = seen((1.6, -2.0, math.pi / 2, 1.0))
     assert give_way(0.0, 0.0, 0.0, personal, TABLE) is None
     assert give_way(0.0, 0.0, 0.0, personal, TABLE, P) == "pause"
+
+
+def test_in_a_knot_of_people_only_the_bodies_are_kept_apart() -> None:
+    # Four people standing 0.17 m (body to body) round the robot. Hemmed in, the shipped
+    # margin is 0: turning 1 rad left and stepping 0.2 m squeezes between the two ahead and
+    # to the left (0.08 m off the one ahead, 0.01 m off the other), which 0.1 m would not
+    # allow; a step straight at the one ahead would touch them, and stays vetoed.
+    knot = seen(
+        (0.75, 0.0, 0.0, 0.0), (0.0, 0.75, 0.0, 0.0), (-0.75, 0.0, 0.0, 0.0), (0.0, -0.75, 0.0, 0.0)
+    )
+    actions = ("left:3", "forward:1")
+    shipped = people_control().safety
+    assert shipped.stuck_margin == 0.0
+    hemmed = msgspec.structs.replace(P, margin=shipped.stuck_margin)
+    tenth = msgspec.structs.replace(P, margin=0.1)
+    assert sorted(people_vetoes(0, 0, 0, actions, knot, TABLE, tenth, still=True)) == [
+        "forward:1",
+        "left:3",
+    ]
+    assert sorted(people_vetoes(0, 0, 0, actions, knot, TABLE, hemmed, still=True)) == ["forward:1"]
