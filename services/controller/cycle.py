@@ -227,6 +227,12 @@ class DecisionCycle:
         if mandate in near:
             mandate = None  # Victory abstains rather than drive at someone
         yields = self._yielding(scan, seen)
+        if yields is not None:
+            yield_vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every) | near
+            if yields.action in yield_vetoes and not yields.can_wait:
+                # The step aside is vetoed and waiting would leave someone walking into the
+                # robot: no mandate, the others pick its way under AvoidPeople.
+                yields = None
         guidance = None
         if self.tier_two is not None:
             if self.people_rules is not None:  # the crowd planners plan over what was learned
@@ -241,7 +247,7 @@ class DecisionCycle:
         plan = guidance.plan if guidance is not None else None
         if yields is not None:
             # Giving way comes first: nothing else moves the robot while someone crosses.
-            vetoes = avoid_walls(kmax, every) | not_opposite(self.history, every) | near
+            vetoes = yield_vetoes
             action = yields.action if yields.action not in vetoes else PAUSE
             rule = yields.rule if action == yields.action else "give_way"
             decision = Decision(action, rule, mode, target, every, vetoes, {}, kmax, timings, plan)
@@ -280,8 +286,8 @@ class DecisionCycle:
         self, scan: Scan, actions: tuple[str, ...], people: PeopleSeen | None
     ) -> dict[str, str]:
         """AvoidPeople's vetoes; hemmed in for long (every move forward vetoed, decision
-        after decision), with the least margin, so that people standing round the robot do
-        not keep it there for ever."""
+        after decision), with the least margin and the people taken as standing, so that
+        people pressed round the robot do not keep it there for ever."""
         rules = self.people_rules
         if rules is None or not rules.avoid or people is None or not people.people:
             self.hemmed = 0
@@ -289,10 +295,12 @@ class DecisionCycle:
         table = self.profile.actions
         radius = self.profile.robot_radius
         safety = people_control().safety
-        if self.hemmed >= safety.stuck_after:
+        hemmed = self.hemmed >= safety.stuck_after
+        if hemmed:
             safety = msgspec.structs.replace(safety, margin=safety.stuck_margin, growth=0.0)
+        still = hemmed and safety.stuck_still
         near = people_vetoes(
-            scan.x, scan.y, scan.theta, actions, people, table, safety, robot_radius=radius
+            scan.x, scan.y, scan.theta, actions, people, table, safety, radius, still
         )
         moves = [a for a in actions if parse_action(a).kind == "forward"]
         self.hemmed = self.hemmed + 1 if all(a in near for a in moves) else 0

@@ -19,6 +19,7 @@ from services.controller.people_safety import (
     AVOID_PEOPLE,
     closest,
     give_way,
+    no_worse_than_standing,
     people_vetoes,
 )
 
@@ -99,25 +100,99 @@ def test_moving_away_from_someone_already_too_close_is_allowed() -> None:
     assert "left:4" not in vetoed(people, TURNS, theta=math.pi)
 
 
+def test_the_robot_may_step_out_of_the_way_of_someone_walking_up_from_the_side() -> None:
+    # Someone 1.5 m to the right walking straight at the robot at 1 m/s: standing, they reach
+    # it in under a second. Without the escape only the moves that end beyond the margin
+    # (1.6 m and more) go; with it 0.8 m goes too, each moment farther from them than
+    # standing. 0.4 m is not enough (they would touch it), nor is any turn (it would stand
+    # in their way while it turns), and turning towards them stays vetoed.
+    people = seen((0.0, -1.5, math.pi / 2, 1.0))
+    every = TABLE.names
+    without = msgspec.structs.replace(P, escape=False)
+    before = people_vetoes(0, 0, 0, every, people, TABLE, without)
+    assert sorted(a for a in before if a.startswith("forward")) == [
+        "forward:1",
+        "forward:2",
+        "forward:3",
+    ]
+    now = people_vetoes(0, 0, 0, every, people, TABLE, P)
+    assert sorted(a for a in now if a.startswith("forward")) == ["forward:1", "forward:2"]
+    assert {"right:1", "right:2", "right:3", "right:4", "left:1"} <= set(now)
+
+
+def test_stepping_aside_never_counts_as_escaping_a_walker_it_would_meet() -> None:
+    # Head on, 4 m ahead at 1 m/s: a long move toward them is worse than standing (they are
+    # met sooner), so the escape does not apply and it stays vetoed.
+    people = seen((4.0, 0.0, math.pi, 1.0))
+    assert vetoed(people) == ["forward:4", "forward:5"]
+    # Someone catching up from 1 m behind at 1.2 m/s would, predicted straight on, walk into
+    # the robot whatever it did within the dwell: no move forward is taken as an escape.
+    behind = seen((-1.0, 0.0, 0.0, 1.2))
+    assert vetoed(behind) == list(MOVES)
+
+
+def test_no_worse_than_standing_compares_moment_by_moment_up_to_their_closest() -> None:
+    xy = np.array([[0.0, -1.5], [3.0, 0.0]])
+    v = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    touch = 0.2794 + P.person_radius
+    # Driving 1.6 m east: away from the first (walking north at it) at every moment, and
+    # toward the second (walking west at it).
+    got = no_worse_than_standing(0.0, 0.0, 0.0, 1.6, 0.0, xy, v, P, touch)
+    assert got.tolist() == [True, False]
+    # Standing, the first would walk into the robot; a move of 0.2 m leaves it in their way.
+    assert no_worse_than_standing(0.0, 0.0, 0.0, 0.2, 0.0, xy, v, P, touch).tolist() == [
+        False,
+        False,
+    ]
+
+
+def test_hemmed_in_the_people_pressed_round_are_taken_as_standing() -> None:
+    # Two people pressed against the robot (0.17 m body to body), ahead and to its right,
+    # walking at it at 0.3 m/s: predicted walking on, every motion brings one of them closer
+    # (the long left turn lets them walk 0.4 m while it turns). Taken as standing, as people
+    # stopped by the robot are, the long left turn and a step along it go: room to move off.
+    people = seen((0.75, 0.0, math.pi, 0.3), (0.0, -0.75, math.pi / 2, 0.3))
+    every = TABLE.names
+    assert "left:4" in people_vetoes(0, 0, 0, every, people, TABLE, P)
+    still = people_vetoes(0, 0, 0, every, people, TABLE, P, still=True)
+    assert "left:4" not in still
+    assert set(MOVES) <= set(still)  # still never into the one ahead
+
+
+def test_the_robot_does_not_wait_while_someone_else_walks_into_it() -> None:
+    crossing = (2.0, -2.0, math.pi / 2, 1.0)
+    assert give_way(0.0, 0.0, 0.0, seen(crossing), TABLE) == "pause"
+    # Someone catching up from 1.5 m behind would walk into a robot that waited: no wait.
+    assert give_way(0.0, 0.0, 0.0, seen(crossing, (-1.5, 0.0, 0.0, 1.0)), TABLE) is None
+    # Someone walking by 3 m off keeps clear of it: the wait stands.
+    assert give_way(0.0, 0.0, 0.0, seen(crossing, (-1.5, 3.0, 0.0, 1.0)), TABLE) == "pause"
+
+
 def test_nobody_perceived_vetoes_nothing() -> None:
     assert people_vetoes(0, 0, 0, MOVES, None, TABLE, P) == {}
     assert give_way(0, 0, 0, PeopleSeen(time=0.0), TABLE) is None
 
 
-def test_the_shipped_margin_keeps_out_of_intimate_space_and_grows_with_the_move() -> None:
+def test_the_shipped_margin_keeps_off_the_inner_half_of_personal_space_and_grows() -> None:
     shipped = people_control().safety
-    assert shipped.margin == 0.45 and shipped.growth > 0
+    # Between the edges of intimate (0.45 m) and personal space (1.2 m).
+    assert shipped.margin == 0.8 and shipped.growth > 0
     # Someone standing 3 m ahead: the body-to-body gap after a move of d is 3 - d - 0.58.
     people = seen((3.0, 0.0, 0.0, 0.0))
-    # forward:3 (0.8 m) leaves 1.62 m (> 0.45 + 0.15 x 0.8 = 0.57); forward:4 (1.6 m) leaves
-    # 0.82 m (> 0.69); forward:5 (3.2 m) would touch.
-    assert sorted(people_vetoes(0, 0, 0, MOVES, people, TABLE)) == ["forward:5"]
+    # forward:3 (0.8 m) leaves 1.62 m (> 0.8 + 0.15 x 0.8 = 0.92); forward:4 (1.6 m) leaves
+    # 0.82 m (< 0.8 + 0.24 = 1.04); forward:5 (3.2 m) would touch.
+    assert sorted(people_vetoes(0, 0, 0, MOVES, people, TABLE)) == ["forward:4", "forward:5"]
     # With 0.3 m and no growth forward:4 would still go, and forward:5 not.
     assert vetoed(people) == ["forward:5"]
-    # Standing 2.3 m ahead: forward:4 leaves 0.12 m: vetoed both ways; forward:3 leaves 0.92:
-    # fine at 0.3, and at 0.45 + 0.12 = 0.57 too.
-    near = seen((2.3, 0.0, 0.0, 0.0))
-    assert sorted(people_vetoes(0, 0, 0, MOVES, near, TABLE)) == ["forward:4", "forward:5"]
+    # Standing 2.2 m ahead: forward:3 leaves 0.82 m: fine at 0.3, not at 0.8 + 0.12 = 0.92;
+    # forward:2 (0.4 m) leaves 1.22 m (> 0.86); forward:4 leaves 0.02 m: vetoed both ways.
+    near = seen((2.2, 0.0, 0.0, 0.0))
+    assert sorted(people_vetoes(0, 0, 0, MOVES, near, TABLE)) == [
+        "forward:3",
+        "forward:4",
+        "forward:5",
+    ]
+    assert vetoed(near) == ["forward:4", "forward:5"]
 
 
 def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
@@ -129,3 +204,29 @@ def test_the_robot_waits_only_for_someone_who_will_pass_clear_of_it() -> None:
     close = seen((0.9, -2.0, math.pi / 2, 1.0))
     assert give_way(0.0, 0.0, 0.0, close, TABLE) is None
     assert give_way(0.0, 0.0, 0.0, close, TABLE, P) == "pause"
+    # Crossing 1.6 m ahead: they pass 1.02 m off, within personal space (the shipped wait
+    # margin is its edge, 1.2 m): no better than picking its way on, so no wait either.
+    assert people_control().safety.wait_margin == 1.2
+    personal = seen((1.6, -2.0, math.pi / 2, 1.0))
+    assert give_way(0.0, 0.0, 0.0, personal, TABLE) is None
+    assert give_way(0.0, 0.0, 0.0, personal, TABLE, P) == "pause"
+
+
+def test_in_a_knot_of_people_only_the_bodies_are_kept_apart() -> None:
+    # Four people standing 0.17 m (body to body) round the robot. Hemmed in, the shipped
+    # margin is 0: turning 1 rad left and stepping 0.2 m squeezes between the two ahead and
+    # to the left (0.08 m off the one ahead, 0.01 m off the other), which 0.1 m would not
+    # allow; a step straight at the one ahead would touch them, and stays vetoed.
+    knot = seen(
+        (0.75, 0.0, 0.0, 0.0), (0.0, 0.75, 0.0, 0.0), (-0.75, 0.0, 0.0, 0.0), (0.0, -0.75, 0.0, 0.0)
+    )
+    actions = ("left:3", "forward:1")
+    shipped = people_control().safety
+    assert shipped.stuck_margin == 0.0
+    hemmed = msgspec.structs.replace(P, margin=shipped.stuck_margin)
+    tenth = msgspec.structs.replace(P, margin=0.1)
+    assert sorted(people_vetoes(0, 0, 0, actions, knot, TABLE, tenth, still=True)) == [
+        "forward:1",
+        "left:3",
+    ]
+    assert sorted(people_vetoes(0, 0, 0, actions, knot, TABLE, hemmed, still=True)) == ["forward:1"]
